@@ -1,0 +1,70 @@
+//! Centre of mass of the whole tree, its Jacobian (3 x nv) and its `Jdot qdot`.
+
+use crate::data::Data;
+use crate::error::DynError;
+use crate::frames::check_shape;
+use crate::kinematics::{forward_kinematics, velocity_products};
+use crate::model::Model;
+use nalgebra::{DMatrixViewMut, Vector3};
+
+/// The centre of mass in the world at `q`, m.
+pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vector3<f64>, DynError> {
+    forward_kinematics(model, data, q)?;
+    let mut mc = Vector3::zeros();
+    for i in 0..model.njoints() {
+        let inertia = &model.inertias[i];
+        mc += data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
+    }
+    Ok(mc / model.total_mass())
+}
+
+/// Writes the Jacobian of the centre of mass (3 x nv, world axes) into `out`: column j is
+/// the subtree's share of the mass times the velocity of the subtree's centre of mass
+/// per unit joint velocity. Allocation-free.
+pub fn com_jacobian(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    out: &mut DMatrixViewMut<'_, f64>,
+) -> Result<(), DynError> {
+    check_shape(out, 3, model.nv())?;
+    forward_kinematics(model, data, q)?;
+    let n = model.njoints();
+    for i in 0..n {
+        let inertia = &model.inertias[i];
+        data.subtree_mass[i] = inertia.mass;
+        data.subtree_mc[i] = data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
+    }
+    let total = model.total_mass();
+    for i in (1..n).rev() {
+        let s = data.o_m_i[i].act_motion(&model.joints[i].subspace());
+        let col = (s.linear * data.subtree_mass[i] + s.angular.cross(&data.subtree_mc[i])) / total;
+        for r in 0..3 {
+            out[(r, i - 1)] = col[r];
+        }
+        let p = model.parents[i];
+        let (m, mc) = (data.subtree_mass[i], data.subtree_mc[i]);
+        data.subtree_mass[p] += m;
+        data.subtree_mc[p] += mc;
+    }
+    Ok(())
+}
+
+/// `Jdot qdot` of the centre of mass: its acceleration (world axes) for zero joint
+/// acceleration and no gravity.
+pub fn com_jdot_qdot(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Vector3<f64>, DynError> {
+    velocity_products(model, data, q, v)?;
+    let mut acc = Vector3::zeros();
+    for i in 1..model.njoints() {
+        let inertia = &model.inertias[i];
+        if inertia.mass == 0.0 {
+            continue;
+        }
+        // Classical acceleration of the body's centre of mass, in the body frame.
+        let (vi, ai, c) = (&data.v[i], &data.a[i], &inertia.com);
+        let vel = vi.linear + vi.angular.cross(c);
+        let a_c = ai.linear + ai.angular.cross(c) + vi.angular.cross(&vel);
+        acc += data.o_m_i[i].rotation * a_c * inertia.mass;
+    }
+    Ok(acc / model.total_mass())
+}

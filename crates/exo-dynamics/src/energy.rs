@@ -1,0 +1,23 @@
+//! Kinetic and potential energy of the tree (the simulator's conservation checks).
+
+use crate::data::Data;
+use crate::error::DynError;
+use crate::kinematics::velocity_products;
+use crate::model::Model;
+
+/// Kinetic energy `0.5 v^T D(q) v`, J, summed body by body.
+pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64, DynError> {
+    velocity_products(model, data, q, v)?;
+    let mut e = 0.0;
+    for i in 1..model.njoints() {
+        let vi = &data.v[i];
+        e += 0.5 * vi.dot(&model.inertias[i].mul_motion(vi));
+    }
+    Ok(e)
+}
+
+/// Gravitational potential energy `-sum m_i g . c_i`, J (zero at the world origin).
+pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64, DynError> {
+    let com = crate::com::center_of_mass(model, data, q)?;
+    Ok(-model.total_mass() * model.gravity.dot(&com))
+}

@@ -1,0 +1,148 @@
+//! 1-DoF joints: a revolute or prismatic motion about a unit axis of the joint frame.
+//! Every joint of an exo-dynamics tree is one of these; a floating base is a chain of six
+//! (Px, Py, Pz, Rz, Ry, Rx), so `nq == nv` and `q` is the paper's eq. 3 ordering.
+
+use crate::spatial::{Motion, Se3};
+use nalgebra::{Matrix3, Vector3};
+
+/// Revolute (angle, rad) or prismatic (displacement, m).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis.
+    Revolute,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+/// The joint axis; the coordinate axes get cheaper transforms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Axis {
+    X,
+    Y,
+    Z,
+    Other,
+}
+
+/// A 1-DoF joint: its kind and unit axis in the joint frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Joint {
+    kind: JointKind,
+    axis: Vector3<f64>,
+    which: Axis,
+}
+
+impl Joint {
+    /// The placeholder stored at index 0 (the universe), never moved.
+    pub(crate) const UNIVERSE: Joint =
+        Joint { kind: JointKind::Revolute, axis: Vector3::new(0.0, 0.0, 1.0), which: Axis::Z };
+
+    /// A joint about `axis` (normalised here). `None` for a zero or non-finite axis.
+    pub fn new(kind: JointKind, axis: Vector3<f64>) -> Option<Self> {
+        let n = axis.norm();
+        if !n.is_finite() || n < 1e-12 {
+            return None;
+        }
+        let axis = axis / n;
+        let which = if axis == Vector3::x() {
+            Axis::X
+        } else if axis == Vector3::y() {
+            Axis::Y
+        } else if axis == Vector3::z() {
+            Axis::Z
+        } else {
+            Axis::Other
+        };
+        Some(Self { kind, axis, which })
+    }
+
+    /// Revolute or prismatic.
+    pub fn kind(&self) -> JointKind {
+        self.kind
+    }
+
+    /// The unit axis in the joint frame.
+    pub fn axis(&self) -> &Vector3<f64> {
+        &self.axis
+    }
+
+    /// The motion subspace `S`: the body twist per unit joint velocity, in the body frame.
+    #[inline]
+    pub fn subspace(&self) -> Motion {
+        match self.kind {
+            JointKind::Revolute => Motion::new(self.axis, Vector3::zeros()),
+            JointKind::Prismatic => Motion::new(Vector3::zeros(), self.axis),
+        }
+    }
+
+    /// The joint's own displacement for coordinate `q`: the body frame in the joint frame.
+    #[inline]
+    pub fn transform(&self, q: f64) -> Se3 {
+        match self.kind {
+            JointKind::Prismatic => Se3::new(Matrix3::identity(), self.axis * q),
+            JointKind::Revolute => {
+                let (s, c) = (libm::sin(q), libm::cos(q));
+                let rotation = match self.which {
+                    Axis::X => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+                    Axis::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+                    Axis::Z => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+                    Axis::Other => {
+                        // Rodrigues: R = c 1 + s [a]x + (1 - c) a a^T.
+                        let a = &self.axis;
+                        let t = 1.0 - c;
+                        Matrix3::new(
+                            c + t * a.x * a.x,
+                            t * a.x * a.y - s * a.z,
+                            t * a.x * a.z + s * a.y,
+                            t * a.x * a.y + s * a.z,
+                            c + t * a.y * a.y,
+                            t * a.y * a.z - s * a.x,
+                            t * a.x * a.z - s * a.y,
+                            t * a.y * a.z + s * a.x,
+                            c + t * a.z * a.z,
+                        )
+                    }
+                };
+                Se3::new(rotation, Vector3::zeros())
+            }
+        }
+    }
+
+    /// The transform `placement * transform(q)`: the body frame in the parent body frame.
+    #[inline]
+    pub fn placed(&self, placement: &Se3, q: f64) -> Se3 {
+        match self.kind {
+            JointKind::Prismatic => {
+                Se3::new(placement.rotation, placement.translation + placement.rotation * (self.axis * q))
+            }
+            JointKind::Revolute => {
+                let j = self.transform(q);
+                Se3::new(placement.rotation * j.rotation, placement.translation)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coordinate_axes_match_rodrigues() {
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let fast = Joint::new(JointKind::Revolute, axis).unwrap();
+            let mut generic = fast;
+            generic.which = Axis::Other;
+            let a = fast.transform(0.7).rotation;
+            let b = generic.transform(0.7).rotation;
+            assert!((a - b).norm() < 1e-15);
+            let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.7);
+            assert!((a - r.matrix()).norm() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn zero_axis_is_rejected() {
+        assert!(Joint::new(JointKind::Revolute, Vector3::zeros()).is_none());
+        assert!(Joint::new(JointKind::Prismatic, Vector3::new(f64::NAN, 0.0, 1.0)).is_none());
+    }
+}

@@ -1,0 +1,281 @@
+//! The immutable description of a kinematic tree: joints, placements, body inertias, limits
+//! and named frames. Built once by [`ModelBuilder`] (or the URDF loader); algorithms read it
+//! and write only into a [`crate::Data`].
+//!
+//! Index 0 is the fixed "universe"; joints are numbered from 1 with every parent numbered
+//! before its children, and joint `i` moves coordinate `i - 1` of `q` and `v`.
+
+use crate::error::DynError;
+use crate::joint::{Joint, JointKind};
+use crate::spatial::{Inertia, Se3};
+use alloc::string::String;
+use alloc::vec::Vec;
+use nalgebra::Vector3;
+
+/// Index of a frame of the model (see [`Model::frame_id`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FrameId(pub usize);
+
+/// Position, velocity and effort limits of one joint (infinite where there are none).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lowest position (rad or m).
+    pub lower: f64,
+    /// Highest position (rad or m).
+    pub upper: f64,
+    /// Largest absolute effort (N m or N).
+    pub effort: f64,
+    /// Largest absolute velocity (rad/s or m/s).
+    pub velocity: f64,
+}
+
+impl Default for JointLimits {
+    fn default() -> Self {
+        Self { lower: f64::NEG_INFINITY, upper: f64::INFINITY, effort: f64::INFINITY, velocity: f64::INFINITY }
+    }
+}
+
+/// A named frame rigidly attached to a joint's body (a URDF link, a sole, a sensor...).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Frame {
+    /// Its name (the URDF link name).
+    pub name: String,
+    /// The joint whose body carries it (0: the universe).
+    pub parent: usize,
+    /// Its pose in that body's frame.
+    pub placement: Se3,
+}
+
+/// The names of the six virtual joints of a floating base, in `q` order (x, y, z, then the
+/// ZYX Euler angles yaw, pitch, roll of the root body).
+pub const FLOATING_BASE_JOINTS: [&str; 6] = ["base_x", "base_y", "base_z", "base_yaw", "base_pitch", "base_roll"];
+
+/// An immutable kinematic tree of 1-DoF joints with rigid bodies.
+#[derive(Debug, Clone)]
+pub struct Model {
+    pub(crate) names: Vec<String>,
+    pub(crate) parents: Vec<usize>,
+    pub(crate) joints: Vec<Joint>,
+    pub(crate) placements: Vec<Se3>,
+    pub(crate) inertias: Vec<Inertia>,
+    pub(crate) limits: Vec<JointLimits>,
+    pub(crate) frames: Vec<Frame>,
+    pub(crate) gravity: Vector3<f64>,
+    pub(crate) floating_base: bool,
+    pub(crate) mass: f64,
+}
+
+impl Model {
+    /// Number of position coordinates (equal to [`Model::nv`]: every joint is 1-DoF).
+    pub fn nq(&self) -> usize {
+        self.joints.len() - 1
+    }
+
+    /// Number of velocity coordinates.
+    pub fn nv(&self) -> usize {
+        self.joints.len() - 1
+    }
+
+    /// Number of joints including the universe (index 0).
+    pub fn njoints(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Whether the first six joints are the virtual floating base of [`FLOATING_BASE_JOINTS`].
+    pub fn has_floating_base(&self) -> bool {
+        self.floating_base
+    }
+
+    /// Joint names in `q` order (the universe excluded).
+    pub fn joint_names(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
+        self.names[1..].iter().map(String::as_str)
+    }
+
+    /// The `q` index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.names[1..].iter().position(|n| n == name)
+    }
+
+    /// The parent joint of joint `i` (0: the universe).
+    pub fn parent(&self, i: usize) -> Option<usize> {
+        if i == 0 {
+            None
+        } else {
+            self.parents.get(i).copied()
+        }
+    }
+
+    /// The 1-DoF joint `i` (1-based; 0 is the universe).
+    pub fn joint(&self, i: usize) -> Option<&Joint> {
+        if i == 0 {
+            None
+        } else {
+            self.joints.get(i)
+        }
+    }
+
+    /// The placement of joint `i` in its parent's body frame.
+    pub fn placement(&self, i: usize) -> Option<&Se3> {
+        self.placements.get(i)
+    }
+
+    /// The inertia of the body that joint `i` moves (index 0: bodies fixed to the universe).
+    pub fn inertia(&self, i: usize) -> Option<&Inertia> {
+        self.inertias.get(i)
+    }
+
+    /// Limits of the joint at `q` index `k`.
+    pub fn limits(&self, k: usize) -> Option<&JointLimits> {
+        self.limits.get(k + 1)
+    }
+
+    /// All named frames.
+    pub fn frames(&self) -> &[Frame] {
+        &self.frames
+    }
+
+    /// The frame called `name`.
+    pub fn frame_id(&self, name: &str) -> Option<FrameId> {
+        self.frames.iter().position(|f| f.name == name).map(FrameId)
+    }
+
+    /// The frame with index `id`.
+    pub fn frame(&self, id: FrameId) -> Result<&Frame, DynError> {
+        self.frames.get(id.0).ok_or(DynError::UnknownFrame { index: id.0 })
+    }
+
+    /// Total mass of all bodies, kg.
+    pub fn total_mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// Gravity in the world frame, m/s^2.
+    pub fn gravity(&self) -> &Vector3<f64> {
+        &self.gravity
+    }
+}
+
+/// Builds a [`Model`] joint by joint; [`ModelBuilder::build`] freezes it.
+#[derive(Debug, Clone)]
+pub struct ModelBuilder {
+    model: Model,
+}
+
+impl Default for ModelBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl ModelBuilder {
+    /// An empty tree (only the universe) with gravity -9.81 z.
+    pub fn new() -> Self {
+        Self {
+            model: Model {
+                names: alloc::vec![String::from("universe")],
+                parents: alloc::vec![0],
+                joints: alloc::vec![Joint::UNIVERSE],
+                placements: alloc::vec![Se3::IDENTITY],
+                inertias: alloc::vec![Inertia::ZERO],
+                limits: alloc::vec![JointLimits::default()],
+                frames: Vec::new(),
+                gravity: Vector3::new(0.0, 0.0, -9.81),
+                floating_base: false,
+                mass: 0.0,
+            },
+        }
+    }
+
+    /// Sets gravity (world frame, m/s^2).
+    pub fn gravity(mut self, g: Vector3<f64>) -> Self {
+        self.model.gravity = g;
+        self
+    }
+
+    /// Adds the six virtual joints of a floating base (Px, Py, Pz, Rz, Ry, Rx, i.e. ZYX Euler
+    /// angles) under the universe; must be called on an empty tree. Returns the joint whose
+    /// body is the root body.
+    pub fn floating_base(&mut self) -> Result<usize, DynError> {
+        if self.model.joints.len() != 1 {
+            return Err(DynError::UnknownJoint { index: 0 });
+        }
+        let axes = [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::z(), Vector3::y(), Vector3::x()];
+        let mut parent = 0;
+        for (k, (name, axis)) in FLOATING_BASE_JOINTS.iter().zip(axes).enumerate() {
+            let kind = if k < 3 { JointKind::Prismatic } else { JointKind::Revolute };
+            let joint = Joint::new(kind, axis).ok_or(DynError::ZeroAxis { joint: k + 1 })?;
+            parent = self.add_joint(parent, name, joint, Se3::IDENTITY, JointLimits::default())?;
+        }
+        self.model.floating_base = true;
+        Ok(parent)
+    }
+
+    /// Adds a joint under `parent` (0: universe) at `placement` in the parent's body frame.
+    /// Returns its index.
+    pub fn add_joint(
+        &mut self,
+        parent: usize,
+        name: &str,
+        joint: Joint,
+        placement: Se3,
+        limits: JointLimits,
+    ) -> Result<usize, DynError> {
+        let m = &mut self.model;
+        if parent >= m.joints.len() {
+            return Err(DynError::UnknownJoint { index: parent });
+        }
+        m.names.push(String::from(name));
+        m.parents.push(parent);
+        m.joints.push(joint);
+        m.placements.push(placement);
+        m.inertias.push(Inertia::ZERO);
+        m.limits.push(limits);
+        Ok(m.joints.len() - 1)
+    }
+
+    /// Adds `inertia` (given in the body frame of `joint`) to that body.
+    pub fn add_inertia(&mut self, joint: usize, inertia: &Inertia) -> Result<(), DynError> {
+        let valid = inertia.mass.is_finite()
+            && inertia.mass >= 0.0
+            && inertia.com.iter().all(|c| c.is_finite())
+            && is_symmetric_psd(&inertia.inertia);
+        if !valid {
+            return Err(DynError::InvalidInertia { joint });
+        }
+        let body = self.model.inertias.get_mut(joint).ok_or(DynError::UnknownJoint { index: joint })?;
+        *body = body.combined(inertia);
+        Ok(())
+    }
+
+    /// Adds a named frame on the body of `joint`.
+    pub fn add_frame(&mut self, name: &str, joint: usize, placement: Se3) -> Result<FrameId, DynError> {
+        if joint >= self.model.joints.len() {
+            return Err(DynError::UnknownJoint { index: joint });
+        }
+        self.model.frames.push(Frame { name: String::from(name), parent: joint, placement });
+        Ok(FrameId(self.model.frames.len() - 1))
+    }
+
+    /// The number of joints so far (universe included).
+    pub fn njoints(&self) -> usize {
+        self.model.joints.len()
+    }
+
+    /// Freezes the model.
+    pub fn build(mut self) -> Model {
+        self.model.mass = self.model.inertias.iter().map(|i| i.mass).sum();
+        self.model
+    }
+}
+
+/// Whether `i` is finite, symmetric and positive semi-definite (to round-off).
+pub(crate) fn is_symmetric_psd(i: &nalgebra::Matrix3<f64>) -> bool {
+    if !i.iter().all(|x| x.is_finite()) {
+        return false;
+    }
+    let scale = i.abs().max();
+    if (i - i.transpose()).abs().max() > 1e-9 * scale {
+        return false;
+    }
+    i.symmetric_eigenvalues().min() >= -1e-12 * scale
+}

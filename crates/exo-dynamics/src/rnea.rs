@@ -1,0 +1,93 @@
+//! Inverse dynamics by the recursive Newton-Euler algorithm (Featherstone 2008, Table 5.1),
+//! in body frames: `tau = D(q) a + C(q, v) v + G(q)` (the paper's eq. 1 without contacts).
+
+use crate::data::Data;
+use crate::error::{check_len, DynError};
+use crate::model::Model;
+use crate::spatial::Motion;
+use nalgebra::DVector;
+
+/// Full inverse dynamics `D(q) a + C(q, v) v + G(q)`. Writes `data.tau` (dim nv) and returns
+/// it. Allocation-free.
+pub fn rnea<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+) -> Result<&'d DVector<f64>, DynError> {
+    check_len("v", v.len(), model.nv())?;
+    check_len("a", a.len(), model.nv())?;
+    rnea_impl(model, data, q, Some(v), Some(a))
+}
+
+/// The nonlinear effects `C(q, v) v + G(q)` (RNEA with zero acceleration). Writes `data.tau`.
+pub fn nonlinear_effects<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: &[f64],
+) -> Result<&'d DVector<f64>, DynError> {
+    check_len("v", v.len(), model.nv())?;
+    rnea_impl(model, data, q, Some(v), None)
+}
+
+/// The generalised gravity `G(q)` (RNEA with zero velocity and acceleration). Writes `data.tau`.
+pub fn gravity_torques<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DVector<f64>, DynError> {
+    rnea_impl(model, data, q, None, None)
+}
+
+/// Fills `data.li_m_i` for `q`, reusing the forward-kinematics cache when it holds this `q`.
+/// When it does not, the cache is marked stale (the world poses are not recomputed here).
+pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
+    check_len("q", q.len(), model.nq())?;
+    if data.kin_valid && data.kin_q.as_slice() == q {
+        return Ok(());
+    }
+    data.kin_valid = false;
+    for i in 1..model.njoints() {
+        data.li_m_i[i] = model.joints[i].placed(&model.placements[i], q[i - 1]);
+    }
+    Ok(())
+}
+
+fn rnea_impl<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    v: Option<&[f64]>,
+    a: Option<&[f64]>,
+) -> Result<&'d DVector<f64>, DynError> {
+    joint_placements(model, data, q)?;
+    data.v[0] = Motion::ZERO;
+    // Gravity enters as an upward acceleration of the universe.
+    data.a[0] = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
+    for i in 1..model.njoints() {
+        let p = model.parents[i];
+        let s = model.joints[i].subspace();
+        let li = &data.li_m_i[i];
+        let mut ai = li.act_inv_motion(&data.a[p]);
+        let mut vi = li.act_inv_motion(&data.v[p]);
+        if let Some(v) = v {
+            let vj = s.scale(v[i - 1]);
+            vi += vj;
+            ai += vi.cross(&vj);
+        }
+        if let Some(a) = a {
+            ai += s.scale(a[i - 1]);
+        }
+        let inertia = &model.inertias[i];
+        data.f[i] = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
+        data.v[i] = vi;
+        data.a[i] = ai;
+    }
+    for i in (1..model.njoints()).rev() {
+        data.tau[i - 1] = model.joints[i].subspace().dot(&data.f[i]);
+        let p = model.parents[i];
+        if p != 0 {
+            let fp = data.li_m_i[i].act_force(&data.f[i]);
+            data.f[p] += fp;
+        }
+    }
+    Ok(&data.tau)
+}

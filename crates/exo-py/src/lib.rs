@@ -1,0 +1,16 @@
+//! The `exo` Python module: thin wrappers over the Rust crates, numpy in and numpy out.
+//! Every Rust error is converted to a Python exception in `errors`.
+
+mod errors;
+mod model;
+
+use pyo3::prelude::*;
+
+/// exo: sit-to-stand control of a lower-limb exoskeleton.
+#[pymodule]
+fn exo(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<model::Model>()?;
+    errors::register(m)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
