@@ -3,8 +3,8 @@
 // Usage: bench URDF [CALLS_PER_REP [REPS]]
 //
 // Loads URDF on top of a free-flyer root joint, draws a fixed set of random
-// states, and times CRBA, RNEA, ABA and the nonlinear-effects vector with a
-// loop that cycles through those states.  For every algorithm it prints one
+// states, and times CRBA, RNEA, ABA, the nonlinear-effects vector and a few
+// kinematic quantities with a loop that cycles through those states.  For every algorithm it prints one
 // line "name ns_per_call" (the median over REPS repetitions of CALLS_PER_REP
 // calls; defaults 100000 and 11).  Lines starting with '#' are informational.
 //
@@ -13,8 +13,11 @@
 #include <pinocchio/parsers/urdf.hpp>
 
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/crba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 
@@ -31,6 +34,7 @@ namespace {
 
 constexpr std::size_t kStates = 256;  // power of two: index with a mask
 constexpr double kFreeFlyerBound = 1.0;  // metres, for the base translation
+constexpr const char *kFrame = "l_sole";  // frame of the frame_* items
 
 struct States {
   std::vector<Eigen::VectorXd> q, v, a, tau;
@@ -166,6 +170,39 @@ int main(int argc, char **argv) {
     pinocchio::aba(model, data, s.q[i], s.v[i], s.tau[i], pinocchio::Convention::WORLD);
     checksum += data.ddq[i % nv];
   });
+
+  // Counterparts of exo's kinematic benches: world-axes quantities
+  // ([linear; angular], i.e. Pinocchio's LOCAL_WORLD_ALIGNED), each call
+  // starting from q (and v) as exo's do.
+  report("forward_kinematics", [&](long k) {
+    const long i = k & mask;
+    pinocchio::forwardKinematics(model, data, s.q[i]);
+    checksum += data.oMi[model.njoints - 1].translation()[i % 3];
+  });
+  report("com_jacobian", [&](long k) {
+    const long i = k & mask;
+    pinocchio::jacobianCenterOfMass(model, data, s.q[i], false);
+    checksum += data.Jcom(i % 3, nv - 1);
+  });
+  if (model.existFrame(kFrame)) {
+    const pinocchio::FrameIndex frame = model.getFrameId(kFrame);
+    pinocchio::Data::Matrix6x J = pinocchio::Data::Matrix6x::Zero(6, nv);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nv);
+    report("frame_jacobian", [&](long k) {
+      const long i = k & mask;
+      pinocchio::computeFrameJacobian(model, data, s.q[i], frame, pinocchio::LOCAL_WORLD_ALIGNED, J);
+      checksum += J(i % 6, nv - 1);
+    });
+    report("frame_jdot_qdot", [&](long k) {
+      const long i = k & mask;
+      pinocchio::forwardKinematics(model, data, s.q[i], s.v[i], zero);
+      const pinocchio::Motion acc = pinocchio::getFrameClassicalAcceleration(
+          model, data, frame, pinocchio::LOCAL_WORLD_ALIGNED);
+      checksum += acc.linear()[i % 3];
+    });
+  } else {
+    std::printf("# no frame %s: frame_jacobian and frame_jdot_qdot skipped\n", kFrame);
+  }
   std::printf("# checksum %.17g\n", checksum);
   return 0;
 }

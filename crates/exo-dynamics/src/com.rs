@@ -7,11 +7,11 @@ use crate::kinematics::{forward_kinematics, velocity_products};
 use crate::model::Model;
 use nalgebra::{DMatrixViewMut, Vector3};
 
-/// The centre of mass in the world at `q`, m.
+/// The centre of mass of the moving bodies in the world at `q`, m.
 pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vector3<f64>, DynError> {
     forward_kinematics(model, data, q)?;
     let mut mc = Vector3::zeros();
-    for i in 0..model.njoints() {
+    for i in 1..model.njoints() {
         let inertia = &model.inertias[i];
         mc += data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
     }

@@ -80,7 +80,7 @@ impl Joint {
         match self.kind {
             JointKind::Prismatic => Se3::new(Matrix3::identity(), self.axis * q),
             JointKind::Revolute => {
-                let (s, c) = (libm::sin(q), libm::cos(q));
+                let (s, c) = sin_cos(q);
                 let rotation = match self.which {
                     Axis::X => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
                     Axis::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
@@ -108,17 +108,33 @@ impl Joint {
     }
 
     /// The transform `placement * transform(q)`: the body frame in the parent body frame.
+    /// `rot_identity` says that the placement has no rotation (the common URDF case), which
+    /// saves the matrix product.
     #[inline]
-    pub fn placed(&self, placement: &Se3, q: f64) -> Se3 {
-        match self.kind {
-            JointKind::Prismatic => {
+    pub fn placed(&self, placement: &Se3, rot_identity: bool, q: f64) -> Se3 {
+        match (self.kind, rot_identity) {
+            (JointKind::Prismatic, true) => Se3::new(placement.rotation, placement.translation + self.axis * q),
+            (JointKind::Prismatic, false) => {
                 Se3::new(placement.rotation, placement.translation + placement.rotation * (self.axis * q))
             }
-            JointKind::Revolute => {
-                let j = self.transform(q);
-                Se3::new(placement.rotation * j.rotation, placement.translation)
+            (JointKind::Revolute, true) => Se3::new(self.transform(q).rotation, placement.translation),
+            (JointKind::Revolute, false) => {
+                Se3::new(placement.rotation * self.transform(q).rotation, placement.translation)
             }
         }
+    }
+}
+
+/// `(sin q, cos q)`: the platform's `sin_cos` with std, libm's without.
+#[inline]
+fn sin_cos(q: f64) -> (f64, f64) {
+    #[cfg(feature = "std")]
+    {
+        q.sin_cos()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        (libm::sin(q), libm::cos(q))
     }
 }
 

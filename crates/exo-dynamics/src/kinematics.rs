@@ -16,7 +16,7 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
         return Ok(());
     }
     for i in 1..model.njoints() {
-        let li = model.joints[i].placed(&model.placements[i], q[i - 1]);
+        let li = model.joints[i].placed(&model.placements[i], model.rot_identity[i], q[i - 1]);
         let p = model.parents[i];
         data.o_m_i[i] = if p == 0 { li } else { data.o_m_i[p].compose(&li) };
         data.li_m_i[i] = li;

@@ -57,6 +57,8 @@ pub struct Model {
     pub(crate) parents: Vec<usize>,
     pub(crate) joints: Vec<Joint>,
     pub(crate) placements: Vec<Se3>,
+    /// Whether `placements[i]` has an identity rotation (saves work in `Joint::placed`).
+    pub(crate) rot_identity: Vec<bool>,
     pub(crate) inertias: Vec<Inertia>,
     pub(crate) limits: Vec<JointLimits>,
     pub(crate) frames: Vec<Frame>,
@@ -144,7 +146,7 @@ impl Model {
         self.frames.get(id.0).ok_or(DynError::UnknownFrame { index: id.0 })
     }
 
-    /// Total mass of all bodies, kg.
+    /// Total mass of the moving bodies (mass welded to the universe excluded), kg.
     pub fn total_mass(&self) -> f64 {
         self.mass
     }
@@ -176,6 +178,7 @@ impl ModelBuilder {
                 parents: alloc::vec![0],
                 joints: alloc::vec![Joint::UNIVERSE],
                 placements: alloc::vec![Se3::IDENTITY],
+                rot_identity: alloc::vec![true],
                 inertias: alloc::vec![Inertia::ZERO],
                 limits: alloc::vec![JointLimits::default()],
                 frames: Vec::new(),
@@ -227,6 +230,7 @@ impl ModelBuilder {
         m.names.push(String::from(name));
         m.parents.push(parent);
         m.joints.push(joint);
+        m.rot_identity.push(placement.rotation == nalgebra::Matrix3::identity());
         m.placements.push(placement);
         m.inertias.push(Inertia::ZERO);
         m.limits.push(limits);
@@ -263,7 +267,9 @@ impl ModelBuilder {
 
     /// Freezes the model.
     pub fn build(mut self) -> Model {
-        self.model.mass = self.model.inertias.iter().map(|i| i.mass).sum();
+        // Mass welded to the universe (a fixed base's root) has no dynamics and is left out of the
+        // total, the CoM and the potential energy, as Pinocchio does.
+        self.model.mass = self.model.inertias[1..].iter().map(|i| i.mass).sum();
         self.model
     }
 }

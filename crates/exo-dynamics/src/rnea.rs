@@ -46,7 +46,7 @@ pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Res
     }
     data.kin_valid = false;
     for i in 1..model.njoints() {
-        data.li_m_i[i] = model.joints[i].placed(&model.placements[i], q[i - 1]);
+        data.li_m_i[i] = model.joints[i].placed(&model.placements[i], model.rot_identity[i], q[i - 1]);
     }
     Ok(())
 }
@@ -77,7 +77,11 @@ fn rnea_impl<'d>(
             ai += s.scale(a[i - 1]);
         }
         let inertia = &model.inertias[i];
-        data.f[i] = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
+        data.f[i] = if inertia.mass > 0.0 {
+            inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi))
+        } else {
+            crate::spatial::Force::ZERO
+        };
         data.v[i] = vi;
         data.a[i] = ai;
     }
