@@ -72,7 +72,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("frame_jacobian", |b| {
         b.iter(|| {
             let i = next();
-            exo_dynamics::frame_jacobian(&f.model, &mut f.data, black_box(&f.q[i]), sole, &mut jac.view_mut((0, 0), (6, nv)))
+            exo_dynamics::frame_jacobian(
+                &f.model,
+                &mut f.data,
+                black_box(&f.q[i]),
+                sole,
+                &mut jac.view_mut((0, 0), (6, nv)),
+            )
         })
     });
     g.bench_function("frame_jdot_qdot", |b| {

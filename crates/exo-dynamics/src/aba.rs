@@ -2,7 +2,7 @@
 //! body frames: `qddot = D(q)^-1 (tau - C(q, v) v - G(q))`.
 
 use crate::data::Data;
-use crate::error::{check_len, DynError};
+use crate::error::{check_input, DynError};
 use crate::model::Model;
 use crate::rnea::joint_placements;
 use crate::spatial::{Force, Motion};
@@ -18,8 +18,8 @@ pub fn aba<'d>(
     v: &[f64],
     tau: &[f64],
 ) -> Result<&'d DVector<f64>, DynError> {
-    check_len("v", v.len(), model.nv())?;
-    check_len("tau", tau.len(), model.nv())?;
+    check_input("v", v, model.nv())?;
+    check_input("tau", tau, model.nv())?;
     joint_placements(model, data, q)?;
     let n = model.njoints();
     data.v[0] = Motion::ZERO;
@@ -37,6 +37,8 @@ pub fn aba<'d>(
         let s = model.joints[i].subspace().to_vector();
         let u_s = data.ia[i] * s;
         let d = s.dot(&u_s);
+        // Written so that a NaN also fails.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(d > 0.0) {
             return Err(DynError::SingularInertia { joint: i });
         }

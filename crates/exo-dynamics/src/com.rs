@@ -15,7 +15,7 @@ pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vecto
         let inertia = &model.inertias[i];
         mc += data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
     }
-    Ok(mc / model.total_mass())
+    Ok(mc / total_mass(model)?)
 }
 
 /// Writes the Jacobian of the centre of mass (3 x nv, world axes) into `out`: column j is
@@ -35,7 +35,7 @@ pub fn com_jacobian(
         data.subtree_mass[i] = inertia.mass;
         data.subtree_mc[i] = data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
     }
-    let total = model.total_mass();
+    let total = total_mass(model)?;
     for i in (1..n).rev() {
         let s = data.o_m_i[i].act_motion(&model.joints[i].subspace());
         let col = (s.linear * data.subtree_mass[i] + s.angular.cross(&data.subtree_mc[i])) / total;
@@ -66,5 +66,15 @@ pub fn com_jdot_qdot(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Re
         let a_c = ai.linear + ai.angular.cross(c) + vi.angular.cross(&vel);
         acc += data.o_m_i[i].rotation * a_c * inertia.mass;
     }
-    Ok(acc / model.total_mass())
+    Ok(acc / total_mass(model)?)
+}
+
+/// The total mass, or [`DynError::Massless`] where there is none to average over.
+fn total_mass(model: &Model) -> Result<f64, DynError> {
+    let m = model.total_mass();
+    if m > 0.0 {
+        Ok(m)
+    } else {
+        Err(DynError::Massless)
+    }
 }

@@ -16,24 +16,33 @@ use nalgebra::DMatrix;
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>, DynError> {
     forward_kinematics(model, data, q)?;
     let n = model.njoints();
+    let nv = model.nv();
     for i in 1..n {
         let omi = &data.o_m_i[i];
         data.o_s[i] = omi.act_motion(&model.joints[i].subspace());
-        data.o_ic[i] = OriginInertia::from_body(&model.inertias[i], omi);
+        let inertia = &model.inertias[i];
+        data.o_ic[i] =
+            if inertia.mass > 0.0 { OriginInertia::from_body(inertia, omi) } else { OriginInertia::default() };
     }
+    let m = data.mass_matrix.as_mut_slice();
     for i in (1..n).rev() {
         let f = data.o_ic[i].mul_motion(&data.o_s[i]);
+        // Column i - 1, rows of i and its ancestors (the upper triangle); mirrored below.
+        let col = &mut m[(i - 1) * nv..i * nv];
         let mut j = i;
         while j != 0 {
-            let dij = data.o_s[j].dot(&f);
-            data.mass_matrix[(i - 1, j - 1)] = dij;
-            data.mass_matrix[(j - 1, i - 1)] = dij;
+            col[j - 1] = data.o_s[j].dot(&f);
             j = model.parents[j];
         }
         let p = model.parents[i];
         if p != 0 {
             let ic = data.o_ic[i];
             data.o_ic[p] += ic;
+        }
+    }
+    for c in 0..nv {
+        for r in (c + 1)..nv {
+            m[c * nv + r] = m[r * nv + c];
         }
     }
     Ok(&data.mass_matrix)

@@ -15,6 +15,18 @@ pub enum DynError {
         /// The length given.
         got: usize,
     },
+    /// An input holds a NaN or an infinity.
+    NonFinite {
+        /// The argument's name.
+        arg: &'static str,
+        /// The index of the first bad entry.
+        index: usize,
+    },
+    /// [`crate::ModelBuilder::floating_base`] called after joints were added: the floating
+    /// base must come first.
+    FloatingBaseNotFirst,
+    /// The model has no moving mass, so its centre of mass is undefined.
+    Massless,
     /// A frame index that the model does not have.
     UnknownFrame {
         /// The index given.
@@ -50,6 +62,11 @@ impl fmt::Display for DynError {
             DynError::SizeMismatch { arg, expected, got } => {
                 write!(f, "argument `{arg}` has length {got}, the model needs {expected}")
             }
+            DynError::NonFinite { arg, index } => {
+                write!(f, "argument `{arg}` has a NaN or infinite entry at index {index}")
+            }
+            DynError::FloatingBaseNotFirst => write!(f, "the floating base must be added before any other joint"),
+            DynError::Massless => write!(f, "the model has no moving mass: its centre of mass is undefined"),
             DynError::UnknownFrame { index } => write!(f, "frame index {index} is not in the model"),
             DynError::UnknownJoint { index } => write!(f, "joint index {index} is not in the model"),
             DynError::ZeroAxis { joint } => write!(f, "joint {joint} has a zero-length or non-finite axis"),
@@ -73,5 +90,15 @@ pub(crate) fn check_len(arg: &'static str, got: usize, expected: usize) -> Resul
         Ok(())
     } else {
         Err(DynError::SizeMismatch { arg, expected, got })
+    }
+}
+
+/// Checks that an input vector has the model's length and only finite entries.
+#[inline]
+pub(crate) fn check_input(arg: &'static str, x: &[f64], expected: usize) -> Result<(), DynError> {
+    check_len(arg, x.len(), expected)?;
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(DynError::NonFinite { arg, index }),
     }
 }

@@ -111,7 +111,7 @@ impl Joint {
     /// `rot_identity` says that the placement has no rotation (the common URDF case), which
     /// saves the matrix product.
     #[inline]
-    pub fn placed(&self, placement: &Se3, rot_identity: bool, q: f64) -> Se3 {
+    pub(crate) fn placed(&self, placement: &Se3, rot_identity: bool, q: f64) -> Se3 {
         match (self.kind, rot_identity) {
             (JointKind::Prismatic, true) => Se3::new(placement.rotation, placement.translation + self.axis * q),
             (JointKind::Prismatic, false) => {

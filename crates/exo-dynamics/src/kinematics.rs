@@ -2,7 +2,7 @@
 //! twists and the velocity-product accelerations used by the `Jdot qdot` terms.
 
 use crate::data::Data;
-use crate::error::{check_len, DynError};
+use crate::error::{check_input, DynError};
 use crate::model::Model;
 use crate::spatial::{Motion, Se3};
 
@@ -11,7 +11,7 @@ use crate::spatial::{Motion, Se3};
 /// The result is cached: calling again with the same `q` (bit for bit) does no work, so
 /// several frame queries at one state pay for one pass. Allocation-free.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
-    check_len("q", q.len(), model.nq())?;
+    check_input("q", q, model.nq())?;
     if data.kin_valid && data.kin_q.as_slice() == q {
         return Ok(());
     }
@@ -35,7 +35,7 @@ pub(crate) fn body_pose(data: &Data, joint: usize) -> &Se3 {
 /// acceleration and no gravity (both in body frames): the velocity-product terms behind
 /// every `Jdot qdot`. Runs [`forward_kinematics`] first.
 pub(crate) fn velocity_products(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<(), DynError> {
-    check_len("v", v.len(), model.nv())?;
+    check_input("v", v, model.nv())?;
     forward_kinematics(model, data, q)?;
     data.v[0] = Motion::ZERO;
     data.a[0] = Motion::ZERO;

@@ -200,7 +200,7 @@ impl ModelBuilder {
     /// body is the root body.
     pub fn floating_base(&mut self) -> Result<usize, DynError> {
         if self.model.joints.len() != 1 {
-            return Err(DynError::UnknownJoint { index: 0 });
+            return Err(DynError::FloatingBaseNotFirst);
         }
         let axes = [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::z(), Vector3::y(), Vector3::x()];
         let mut parent = 0;

@@ -2,7 +2,7 @@
 //! in body frames: `tau = D(q) a + C(q, v) v + G(q)` (the paper's eq. 1 without contacts).
 
 use crate::data::Data;
-use crate::error::{check_len, DynError};
+use crate::error::{check_input, DynError};
 use crate::model::Model;
 use crate::spatial::Motion;
 use nalgebra::DVector;
@@ -16,8 +16,8 @@ pub fn rnea<'d>(
     v: &[f64],
     a: &[f64],
 ) -> Result<&'d DVector<f64>, DynError> {
-    check_len("v", v.len(), model.nv())?;
-    check_len("a", a.len(), model.nv())?;
+    check_input("v", v, model.nv())?;
+    check_input("a", a, model.nv())?;
     rnea_impl(model, data, q, Some(v), Some(a))
 }
 
@@ -28,7 +28,7 @@ pub fn nonlinear_effects<'d>(
     q: &[f64],
     v: &[f64],
 ) -> Result<&'d DVector<f64>, DynError> {
-    check_len("v", v.len(), model.nv())?;
+    check_input("v", v, model.nv())?;
     rnea_impl(model, data, q, Some(v), None)
 }
 
@@ -40,7 +40,7 @@ pub fn gravity_torques<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Resu
 /// Fills `data.li_m_i` for `q`, reusing the forward-kinematics cache when it holds this `q`.
 /// When it does not, the cache is marked stale (the world poses are not recomputed here).
 pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
-    check_len("q", q.len(), model.nq())?;
+    check_input("q", q, model.nq())?;
     if data.kin_valid && data.kin_q.as_slice() == q {
         return Ok(());
     }

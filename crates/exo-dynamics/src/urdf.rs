@@ -369,6 +369,8 @@ fn add_urdf_joint(b: &mut ModelBuilder, j: &urdf_rs::Joint, parent: usize, x: Se
             ..JointLimits::default()
         }
     } else {
+        // Written so that a NaN also fails.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         if !(lim.lower <= lim.upper) || lim.effort < 0.0 || lim.velocity < 0.0 {
             return Err(UrdfError::BadLimits(j.name.clone()));
         }

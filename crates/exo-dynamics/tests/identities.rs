@@ -13,13 +13,13 @@
 mod common;
 
 use common::{
-    assert_close, fd4, fd4_scalar, max_abs, random_a, random_q, random_tree, random_v, reference_body_poses, rel_err, rng,
-    shifted, unit, vee, Tree, TreeSpec,
+    assert_close, fd4, fd4_scalar, max_abs, random_a, random_q, random_tree, random_v, reference_body_poses, rel_err,
+    rng, shifted, unit, vee, Tree, TreeSpec,
 };
 use exo_dynamics::{
     aba, center_of_mass, com_jacobian, com_jdot_qdot, crba, forward_kinematics, frame_jacobian, frame_jdot_qdot,
-    frame_placement, frame_velocity, gravity_torques, kinetic_energy, nonlinear_effects, point_jacobian, point_jdot_qdot,
-    potential_energy, rnea, Data, FrameId, Model,
+    frame_placement, frame_velocity, gravity_torques, kinetic_energy, nonlinear_effects, point_jacobian,
+    point_jdot_qdot, potential_energy, rnea, Data, FrameId, Model,
 };
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 use rand::Rng;
@@ -38,7 +38,11 @@ const H: f64 = 1e-3;
 
 /// Runs `check` on `TREES` random trees of each base kind, `STATES` times each; `salt` keeps
 /// the seeds of different tests apart.
-fn for_each_tree(salt: u64, spec: impl Fn(bool) -> TreeSpec, mut check: impl FnMut(&Tree, &mut Data, &mut ChaCha8Rng, &str)) {
+fn for_each_tree(
+    salt: u64,
+    spec: impl Fn(bool) -> TreeSpec,
+    mut check: impl FnMut(&Tree, &mut Data, &mut ChaCha8Rng, &str),
+) {
     for floating in [false, true] {
         for seed in 0..TREES {
             let seed = salt * 1000 + seed + if floating { 500 } else { 0 };
@@ -149,11 +153,32 @@ fn crba_columns_are_rnea_differences() {
         let d = mass_matrix(m, data, &q);
         let zero = vec![0.0; nv];
         let g = rnea(m, data, &q, &zero, &zero).unwrap().clone();
-        assert_close(g.as_slice(), gravity_torques(m, data, &q).unwrap().as_slice(), EXACT, &format!("{ctx}: rnea(q,0,0) vs G"));
+        assert_close(
+            g.as_slice(),
+            gravity_torques(m, data, &q).unwrap().as_slice(),
+            EXACT,
+            &format!("{ctx}: rnea(q,0,0) vs G"),
+        );
+        // The difference cancels the torques subtracted, whose round-off (eps |G|) can exceed
+        // 1e-12 |D| when gravity dominates: the error is taken relative to max(1, |G|, |D_i|).
         for i in 0..nv {
             let col = rnea(m, data, &q, &zero, &unit(nv, i)).unwrap() - &g;
             let want = d.column(i).into_owned();
-            assert_close(col.as_slice(), want.as_slice(), EXACT, &format!("{ctx}: column {i}"));
+            let scale = g.amax().max(want.amax()).max(1.0);
+            let err = (&col - &want).amax() / scale;
+            common::record(err / EXACT);
+            assert!(err <= EXACT, "{ctx}: column {i}: error {err:e}\n got  {col}\n want {want}");
+        }
+        // Inverse dynamics is affine in the acceleration at any velocity: d tau / d a = D.
+        let v = random_v(r, m);
+        let h = nonlinear_effects(m, data, &q, &v).unwrap().clone();
+        for i in 0..nv {
+            let col = rnea(m, data, &q, &v, &unit(nv, i)).unwrap() - &h;
+            let want = d.column(i).into_owned();
+            let scale = h.amax().max(want.amax()).max(1.0);
+            let err = (&col - &want).amax() / scale;
+            common::record(err / EXACT);
+            assert!(err <= EXACT, "{ctx}: column {i} at v != 0: error {err:e}\n got  {col}\n want {want}");
         }
     });
 }
@@ -194,17 +219,19 @@ fn kinetic_energy_is_half_v_d_v_and_the_sum_over_bodies() {
         let ke = kinetic_energy(m, data, &q, &v).unwrap();
         assert_close(&[ke], &[quad], EXACT, &format!("{ctx}: KE vs 0.5 v^T D v"));
         assert!(ke > 0.0, "{ctx}: kinetic energy {ke} not positive");
-        // Independently, body by body from the frame velocities of the body origins:
+        // Independently, part by part (the inertias as given to the builder, not as it
+        // combined them) from the frame velocities of the body origins:
         // 0.5 m |v_c|^2 + 0.5 w^T (R Ic R^T) w with v_c = v_o + w x (R c).
         let mut sum = 0.0;
         for i in 1..m.njoints() {
-            let inertia = m.inertia(i).unwrap();
             let omi = frame_placement(m, data, &q, tree.body_frames[i]).unwrap();
             let tw = frame_velocity(m, data, &q, &v, tree.body_frames[i]).unwrap();
             let (lin, w) = (tw.fixed_rows::<3>(0).into_owned(), tw.fixed_rows::<3>(3).into_owned());
-            let vc = lin + w.cross(&(omi.rotation * inertia.com));
-            let iw = omi.rotation * inertia.inertia * omi.rotation.transpose() * w;
-            sum += 0.5 * inertia.mass * vc.norm_squared() + 0.5 * w.dot(&iw);
+            for part in &tree.parts[i] {
+                let vc = lin + w.cross(&(omi.rotation * part.com));
+                let iw = omi.rotation * part.inertia * omi.rotation.transpose() * w;
+                sum += 0.5 * part.mass * vc.norm_squared() + 0.5 * w.dot(&iw);
+            }
         }
         assert_close(&[ke], &[sum], EXACT, &format!("{ctx}: KE vs sum over bodies"));
     });
@@ -236,8 +263,18 @@ fn frame_placements_match_reference_kinematics() {
             let f = m.frame(id).unwrap().clone();
             let want = poses[f.parent].compose(&f.placement);
             let got = frame_placement(m, data, &q, id).unwrap();
-            assert_close(got.rotation.as_slice(), want.rotation.as_slice(), EXACT, &format!("{ctx}: {} rotation", f.name));
-            assert_close(got.translation.as_slice(), want.translation.as_slice(), EXACT, &format!("{ctx}: {} position", f.name));
+            assert_close(
+                got.rotation.as_slice(),
+                want.rotation.as_slice(),
+                EXACT,
+                &format!("{ctx}: {} rotation", f.name),
+            );
+            assert_close(
+                got.translation.as_slice(),
+                want.translation.as_slice(),
+                EXACT,
+                &format!("{ctx}: {} position", f.name),
+            );
         }
     });
 }
@@ -284,7 +321,12 @@ fn floating_base_blocks_are_total_mass_and_weight() {
         // Translating the base moves the centre of mass with it.
         let jc = com_jac(m, data, &q);
         let block = jc.view((0, 0), (3, 3)).into_owned();
-        assert_close(block.as_slice(), DMatrix::<f64>::identity(3, 3).as_slice(), EXACT, &format!("{ctx}: Jcom[.., 0..3]"));
+        assert_close(
+            block.as_slice(),
+            DMatrix::<f64>::identity(3, 3).as_slice(),
+            EXACT,
+            &format!("{ctx}: Jcom[.., 0..3]"),
+        );
     });
 }
 
@@ -360,7 +402,12 @@ fn point_jacobian_and_jdot_qdot_match_finite_differences() {
             for k in 0..m.nv() {
                 let lin = jf.fixed_view::<3, 1>(0, k).into_owned() + jf.fixed_view::<3, 1>(3, k).cross(&r_p);
                 let got = j.column(k).into_owned();
-                assert_close(got.as_slice(), lin.as_slice(), EXACT, &format!("{ctx}: frame {} column {k} vs frame J", id.0));
+                assert_close(
+                    got.as_slice(),
+                    lin.as_slice(),
+                    EXACT,
+                    &format!("{ctx}: frame {} column {k} vs frame J", id.0),
+                );
             }
             let want = fd4(h, |t| &point_jac(m, data, &shifted(&q, &v, t), id, &p) * dvec(&v));
             let got = point_jdot_qdot(m, data, &q, &v, id, &p).unwrap();
@@ -369,6 +416,8 @@ fn point_jacobian_and_jdot_qdot_match_finite_differences() {
     });
 }
 
+/// The centre of mass and total mass are those of the moving bodies: mass welded to the
+/// universe (body 0) has no dynamics and is left out, as in Pinocchio.
 #[test]
 fn center_of_mass_is_the_mass_weighted_sum() {
     for_each_tree(15, default_spec, |tree, data, r, ctx| {
@@ -376,10 +425,11 @@ fn center_of_mass_is_the_mass_weighted_sum() {
         let q = random_q(r, m);
         let poses = reference_body_poses(m, &q);
         let (mut mass, mut mc) = (0.0, Vector3::zeros());
-        for (i, pose) in poses.iter().enumerate() {
-            let inertia = m.inertia(i).unwrap();
-            mass += inertia.mass;
-            mc += pose.act_point(&inertia.com) * inertia.mass;
+        for (pose, parts) in poses.iter().zip(&tree.parts).skip(1) {
+            for part in parts {
+                mass += part.mass;
+                mc += pose.act_point(&part.com) * part.mass;
+            }
         }
         assert_close(&[m.total_mass()], &[mass], EXACT, &format!("{ctx}: total mass"));
         let got = center_of_mass(m, data, &q).unwrap();
@@ -410,21 +460,22 @@ fn gravity_torques_are_the_gradient_of_potential_energy() {
     for_each_tree(17, default_spec, |tree, data, r, ctx| {
         let m = &tree.model;
         let q = random_q(r, m);
-        // Potential energy directly: -sum m_i g . c_i (fixed bodies included).
+        // Potential energy directly: -sum m_i g . c_i over the moving bodies (mass welded to
+        // the universe only adds a constant, and is left out).
         let poses = reference_body_poses(m, &q);
         let direct: f64 = poses
             .iter()
-            .enumerate()
-            .map(|(i, pose)| {
-                let inertia = m.inertia(i).unwrap();
-                -inertia.mass * m.gravity().dot(&pose.act_point(&inertia.com))
-            })
+            .zip(&tree.parts)
+            .skip(1)
+            .flat_map(|(pose, parts)| parts.iter().map(move |part| (pose, part)))
+            .map(|(pose, part)| -part.mass * m.gravity().dot(&pose.act_point(&part.com)))
             .sum();
         let pe = potential_energy(m, data, &q).unwrap();
         assert_close(&[pe], &[direct], EXACT, &format!("{ctx}: PE vs direct sum"));
         let g = gravity_torques(m, data, &q).unwrap().clone();
-        let grad: Vec<f64> =
-            (0..m.nv()).map(|k| fd4_scalar(H, |t| potential_energy(m, data, &shifted(&q, &unit(m.nv(), k), t)).unwrap())).collect();
+        let grad: Vec<f64> = (0..m.nv())
+            .map(|k| fd4_scalar(H, |t| potential_energy(m, data, &shifted(&q, &unit(m.nv(), k), t)).unwrap()))
+            .collect();
         assert_close(g.as_slice(), &grad, FD, ctx);
     });
 }
@@ -455,7 +506,8 @@ fn skew_symmetry_energy_form() {
 }
 
 /// Power balance: along the forced motion a = aba(q, v, tau), d/dt (KE + PE) == v^T tau.
-/// The energy is differentiated along q(t) = q + t v + t^2/2 a, v(t) = v + t a.
+/// The energy is differentiated along q(t) = q + t v + t^2/2 a, v(t) = v + t a (any curve
+/// with q' = v, v' = a at t = 0 gives the same derivative).
 #[test]
 fn power_balance_along_forward_dynamics() {
     for_each_tree(19, default_spec, |tree, data, r, ctx| {
@@ -469,44 +521,81 @@ fn power_balance_along_forward_dynamics() {
             kinetic_energy(m, data, &qt, &vt).unwrap() + potential_energy(m, data, &qt).unwrap()
         });
         let power = dvec(&v).dot(&dvec(&tau));
-        assert_close(&[de], &[power], FD, ctx);
+        // The rates of KE and PE nearly cancel when gravity dominates, so the error is taken
+        // relative to the size of the terms summed, max(1, |v^T G|, |v^T tau|), not to their sum.
+        let gv = dvec(&v).dot(gravity_torques(m, data, &q).unwrap());
+        let scale = gv.abs().max(power.abs()).max(1.0);
+        let err = (de - power).abs() / scale;
+        common::record(err / FD);
+        assert!(err <= FD, "{ctx}: d/dt(KE + PE) = {de:e}, v^T tau = {power:e}, v^T G = {gv:e}");
     });
 }
 
 /// One workspace reused across algorithms and states (exercising the kinematics cache and
-/// its invalidation) gives the results of a fresh workspace per call, bit for bit.
+/// its invalidation) gives the results of a fresh workspace per call, bit for bit: a random
+/// sequence of calls, each at one of two configurations.
 #[test]
 fn reused_data_matches_fresh_data() {
     for_each_tree(20, default_spec, |tree, data, r, ctx| {
         let m = &tree.model;
-        let (q1, q2, v, a) = (random_q(r, m), random_q(r, m), random_v(r, m), random_a(r, m));
-        let fresh = || Data::new(m);
+        let qs = [random_q(r, m), random_q(r, m)];
+        let (v, a) = (random_v(r, m), random_a(r, m));
         let id = tree.frames[0];
-        // An interleaving that switches q between calls that share the cache.
-        for (k, q) in [&q1, &q2, &q1, &q1, &q2].into_iter().enumerate() {
-            let c = format!("{ctx}, step {k}");
-            assert_eq!(rnea(m, data, q, &v, &a).unwrap(), rnea(m, &mut fresh(), q, &v, &a).unwrap(), "{c}: rnea");
-            assert_eq!(
-                frame_placement(m, data, q, id).unwrap(),
-                frame_placement(m, &mut fresh(), q, id).unwrap(),
-                "{c}: frame_placement"
-            );
-            assert_eq!(crba(m, data, q).unwrap(), crba(m, &mut fresh(), q).unwrap(), "{c}: crba");
-            assert_eq!(aba(m, data, q, &v, &a).unwrap(), aba(m, &mut fresh(), q, &v, &a).unwrap(), "{c}: aba");
-            assert_eq!(
-                frame_jdot_qdot(m, data, q, &v, id).unwrap(),
-                frame_jdot_qdot(m, &mut fresh(), q, &v, id).unwrap(),
-                "{c}: frame_jdot_qdot"
-            );
-            assert_eq!(gravity_torques(m, data, q).unwrap(), gravity_torques(m, &mut fresh(), q).unwrap(), "{c}: G");
-            assert_eq!(center_of_mass(m, data, q).unwrap(), center_of_mass(m, &mut fresh(), q).unwrap(), "{c}: com");
-            assert_eq!(jacobian(m, data, q, id), jacobian(m, &mut fresh(), q, id), "{c}: frame_jacobian");
-            assert_eq!(com_jac(m, data, q), com_jac(m, &mut fresh(), q), "{c}: com_jacobian");
-            assert_eq!(
-                kinetic_energy(m, data, q, &v).unwrap(),
-                kinetic_energy(m, &mut fresh(), q, &v).unwrap(),
-                "{c}: kinetic_energy"
-            );
+        let fresh = || Data::new(m);
+        for step in 0..40 {
+            let q = &qs[r.random_range(0..2)];
+            let which = r.random_range(0..11);
+            let c = format!("{ctx}, step {step}, call {which}");
+            let (got, want): (Vec<f64>, Vec<f64>) = match which {
+                0 => (
+                    rnea(m, data, q, &v, &a).unwrap().as_slice().to_vec(),
+                    rnea(m, &mut fresh(), q, &v, &a).unwrap().as_slice().to_vec(),
+                ),
+                1 => (
+                    gravity_torques(m, data, q).unwrap().as_slice().to_vec(),
+                    gravity_torques(m, &mut fresh(), q).unwrap().as_slice().to_vec(),
+                ),
+                2 => (
+                    crba(m, data, q).unwrap().as_slice().to_vec(),
+                    crba(m, &mut fresh(), q).unwrap().as_slice().to_vec(),
+                ),
+                3 => (
+                    aba(m, data, q, &v, &a).unwrap().as_slice().to_vec(),
+                    aba(m, &mut fresh(), q, &v, &a).unwrap().as_slice().to_vec(),
+                ),
+                4 => {
+                    let (x, y) =
+                        (frame_placement(m, data, q, id).unwrap(), frame_placement(m, &mut fresh(), q, id).unwrap());
+                    (
+                        [x.rotation.as_slice(), x.translation.as_slice()].concat(),
+                        [y.rotation.as_slice(), y.translation.as_slice()].concat(),
+                    )
+                }
+                5 => (
+                    frame_jdot_qdot(m, data, q, &v, id).unwrap().as_slice().to_vec(),
+                    frame_jdot_qdot(m, &mut fresh(), q, &v, id).unwrap().as_slice().to_vec(),
+                ),
+                6 => (
+                    frame_velocity(m, data, q, &v, id).unwrap().as_slice().to_vec(),
+                    frame_velocity(m, &mut fresh(), q, &v, id).unwrap().as_slice().to_vec(),
+                ),
+                7 => {
+                    (jacobian(m, data, q, id).as_slice().to_vec(), jacobian(m, &mut fresh(), q, id).as_slice().to_vec())
+                }
+                8 => (com_jac(m, data, q).as_slice().to_vec(), com_jac(m, &mut fresh(), q).as_slice().to_vec()),
+                9 => (
+                    com_jdot_qdot(m, data, q, &v).unwrap().as_slice().to_vec(),
+                    com_jdot_qdot(m, &mut fresh(), q, &v).unwrap().as_slice().to_vec(),
+                ),
+                _ => (
+                    vec![kinetic_energy(m, data, q, &v).unwrap(), center_of_mass(m, data, q).unwrap()[2]],
+                    vec![
+                        kinetic_energy(m, &mut fresh(), q, &v).unwrap(),
+                        center_of_mass(m, &mut fresh(), q).unwrap()[2],
+                    ],
+                ),
+            };
+            assert_eq!(got, want, "{c}");
         }
     });
 }

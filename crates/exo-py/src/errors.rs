@@ -18,9 +18,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 /// A dynamics error: wrong sizes are bad input, the rest a failed computation.
 pub(crate) fn dyn_err(e: DynError) -> PyErr {
     match e {
-        DynError::SizeMismatch { .. } | DynError::UnknownFrame { .. } | DynError::UnknownJoint { .. } => {
-            PyValueError::new_err(e.to_string())
-        }
+        DynError::SizeMismatch { .. }
+        | DynError::NonFinite { .. }
+        | DynError::UnknownFrame { .. }
+        | DynError::UnknownJoint { .. } => PyValueError::new_err(e.to_string()),
         _ => DynamicsError::new_err(e.to_string()),
     }
 }

@@ -46,6 +46,9 @@ pub struct Tree {
     pub frames: Vec<FrameId>,
     /// The root body of the tree proper (the floating base's last joint, or 0 when fixed).
     pub root: usize,
+    /// The inertias given to `ModelBuilder::add_inertia`, per body (index = joint): the
+    /// reference for checks that must not rely on the builder's own combination of them.
+    pub parts: Vec<Vec<Inertia>>,
 }
 
 impl Tree {
@@ -82,10 +85,12 @@ pub fn rotation(rng: &mut ChaCha8Rng) -> Matrix3<f64> {
     }
 }
 
-/// A random rigid transform: random rotation, translation in [-0.5, 0.5]^3.
+/// A random rigid transform: translation in [-0.5, 0.5]^3 and a random rotation, or (one
+/// time in four) exactly the identity rotation, the URDF-typical case that has a fast path.
 pub fn placement(rng: &mut ChaCha8Rng) -> Se3 {
     let t = Vector3::new(rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5), rng.random_range(-0.5..0.5));
-    Se3::new(rotation(rng), t)
+    let r = if rng.random_bool(0.25) { Matrix3::identity() } else { rotation(rng) };
+    Se3::new(r, t)
 }
 
 /// A random physical inertia: mass in [0.5, 5] kg, CoM in [-0.3, 0.3]^3 m, rotational inertia
@@ -143,23 +148,30 @@ pub fn random_tree(rng: &mut ChaCha8Rng, spec: &TreeSpec) -> Tree {
     for &p in &parents {
         has_children[p] = true;
     }
-    for i in first..njoints {
-        if has_children[i] && rng.random_bool(spec.massless) {
+    let mut parts: Vec<Vec<Inertia>> = vec![Vec::new(); njoints];
+    let mut add = |b: &mut ModelBuilder, i: usize, inertia: Inertia| {
+        b.add_inertia(i, &inertia).expect("physical inertia");
+        parts[i].push(inertia);
+    };
+    for (i, &inner) in has_children.iter().enumerate().skip(first) {
+        if inner && rng.random_bool(spec.massless) {
             continue;
         }
-        b.add_inertia(i, &inertia(rng)).expect("physical inertia");
+        add(&mut b, i, inertia(rng));
         // Sometimes a second inertia on the same body (exercises `Inertia::combined`).
         if rng.random_bool(0.2) {
-            b.add_inertia(i, &inertia(rng)).expect("physical inertia");
+            add(&mut b, i, inertia(rng));
         }
     }
-    // A floating root always carries mass; a fixed tree sometimes has mass on the universe.
+    // A floating root always carries mass; a fixed tree sometimes has mass welded to the
+    // universe (which the dynamics must ignore).
     if spec.floating {
-        b.add_inertia(root, &inertia(rng)).expect("physical inertia");
+        add(&mut b, root, inertia(rng));
     } else if rng.random_bool(0.3) {
-        b.add_inertia(0, &inertia(rng)).expect("physical inertia");
+        add(&mut b, 0, inertia(rng));
     }
-    let body_frames = (0..njoints).map(|i| b.add_frame(&format!("body_{i}"), i, Se3::IDENTITY).expect("joint")).collect();
+    let body_frames =
+        (0..njoints).map(|i| b.add_frame(&format!("body_{i}"), i, Se3::IDENTITY).expect("joint")).collect();
     let nframes = rng.random_range(2..=6);
     let frames = (0..nframes)
         .map(|k| {
@@ -167,7 +179,7 @@ pub fn random_tree(rng: &mut ChaCha8Rng, spec: &TreeSpec) -> Tree {
             b.add_frame(&format!("frame_{k}"), on, placement(rng)).expect("joint")
         })
         .collect();
-    Tree { model: b.build(), body_frames, frames, root }
+    Tree { model: b.build(), body_frames, frames, root, parts }
 }
 
 /// Random joint positions: revolute in [-pi, pi], prismatic in [-0.5, 0.5]; for a floating base
@@ -239,9 +251,10 @@ pub fn reference_body_poses(model: &Model, q: &[f64]) -> Vec<Se3> {
         let j = model.joint(i).expect("joint");
         let axis = *j.axis();
         let motion = match j.kind() {
-            JointKind::Revolute => {
-                Se3::new(Rotation3::from_axis_angle(&Unit::new_normalize(axis), q[i - 1]).into_inner(), Vector3::zeros())
-            }
+            JointKind::Revolute => Se3::new(
+                Rotation3::from_axis_angle(&Unit::new_normalize(axis), q[i - 1]).into_inner(),
+                Vector3::zeros(),
+            ),
             JointKind::Prismatic => Se3::new(Matrix3::identity(), axis * q[i - 1]),
         };
         let local = model.placement(i).expect("placement").compose(&motion);
