@@ -2,6 +2,7 @@
 //!
 //! Fixture as Pinocchio's benchmark: the model, its Data and 256 random states are built
 //! once; each iteration takes the next state, so the forward-kinematics cache never hits.
+//! `EXO_BENCH_URDF=path` benchmarks another floating-base URDF.
 //! `scripts/bench-pinocchio` runs this and Pinocchio's C++ on the same URDF and prints the
 //! ratios; the figures are in benches/README.md.
 
@@ -23,8 +24,10 @@ struct Fixture {
 }
 
 fn fixture() -> Fixture {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/urdf/exo_nominal.urdf");
-    let model = Model::from_urdf_file(path, Base::Floating).expect("nominal URDF loads");
+    // EXO_BENCH_URDF (set by scripts/bench-pinocchio --urdf) picks another model.
+    let path = std::env::var("EXO_BENCH_URDF")
+        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/assets/urdf/exo_nominal.urdf").to_string());
+    let model = Model::from_urdf_file(&path, Base::Floating).expect("benchmark URDF loads");
     let data = Data::new(&model);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut draw = |scale: f64| -> Vec<Vec<f64>> {

@@ -37,7 +37,7 @@ pub fn com_jacobian(
     }
     let total = total_mass(model)?;
     for i in (1..n).rev() {
-        let s = data.o_m_i[i].act_motion(&model.joints[i].subspace());
+        let s = model.joints[i].world_subspace(&data.o_m_i[i]);
         let col = (s.linear * data.subtree_mass[i] + s.angular.cross(&data.subtree_mc[i])) / total;
         for r in 0..3 {
             out[(r, i - 1)] = col[r];

@@ -19,7 +19,7 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
     let nv = model.nv();
     for i in 1..n {
         let omi = &data.o_m_i[i];
-        data.o_s[i] = omi.act_motion(&model.joints[i].subspace());
+        data.o_s[i] = model.joints[i].world_subspace(omi);
         let inertia = &model.inertias[i];
         data.o_ic[i] =
             if inertia.mass > 0.0 { OriginInertia::from_body(inertia, omi) } else { OriginInertia::default() };

@@ -144,7 +144,7 @@ fn jacobian_columns(
     out.fill(0.0);
     let mut j = body;
     while j != 0 {
-        let s = body_pose(data, j).act_motion(&model.joints[j].subspace());
+        let s = model.joints[j].world_subspace(body_pose(data, j));
         let lin = s.linear + s.angular.cross(p);
         let col = j - 1;
         for r in 0..3 {

@@ -74,35 +74,70 @@ impl Joint {
         }
     }
 
+    /// The motion subspace in world axes about the world origin, for a body at pose `omi`:
+    /// `omi.act_motion(subspace())`, with the axis picked as a column of the rotation where it
+    /// is a coordinate axis.
+    #[inline]
+    pub(crate) fn world_subspace(&self, omi: &Se3) -> Motion {
+        let r = &omi.rotation;
+        let axis = match self.which {
+            Axis::X => r.column(0).into_owned(),
+            Axis::Y => r.column(1).into_owned(),
+            Axis::Z => r.column(2).into_owned(),
+            Axis::Other => r * self.axis,
+        };
+        match self.kind {
+            JointKind::Revolute => Motion::new(axis, omi.translation.cross(&axis)),
+            JointKind::Prismatic => Motion::new(Vector3::zeros(), axis),
+        }
+    }
+
     /// The joint's own displacement for coordinate `q`: the body frame in the joint frame.
     #[inline]
     pub fn transform(&self, q: f64) -> Se3 {
+        let d = self.displacement(q);
         match self.kind {
             JointKind::Prismatic => Se3::new(Matrix3::identity(), self.axis * q),
+            JointKind::Revolute => Se3::new(self.rotation(&d), Vector3::zeros()),
+        }
+    }
+
+    /// The joint's displacement for coordinate `q`, computed once (one `sin_cos`) for the
+    /// transforms below.
+    #[inline]
+    pub(crate) fn displacement(&self, q: f64) -> Displacement {
+        match self.kind {
             JointKind::Revolute => {
                 let (s, c) = sin_cos(q);
-                let rotation = match self.which {
-                    Axis::X => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
-                    Axis::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
-                    Axis::Z => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
-                    Axis::Other => {
-                        // Rodrigues: R = c 1 + s [a]x + (1 - c) a a^T.
-                        let a = &self.axis;
-                        let t = 1.0 - c;
-                        Matrix3::new(
-                            c + t * a.x * a.x,
-                            t * a.x * a.y - s * a.z,
-                            t * a.x * a.z + s * a.y,
-                            t * a.x * a.y + s * a.z,
-                            c + t * a.y * a.y,
-                            t * a.y * a.z - s * a.x,
-                            t * a.x * a.z - s * a.y,
-                            t * a.y * a.z + s * a.x,
-                            c + t * a.z * a.z,
-                        )
-                    }
-                };
-                Se3::new(rotation, Vector3::zeros())
+                Displacement { q, s, c }
+            }
+            JointKind::Prismatic => Displacement { q, s: 0.0, c: 1.0 },
+        }
+    }
+
+    /// The rotation of the joint for displacement `d` (identity for a prismatic joint).
+    #[inline]
+    fn rotation(&self, d: &Displacement) -> Matrix3<f64> {
+        let (s, c) = (d.s, d.c);
+        match self.which {
+            Axis::X => Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+            Axis::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            Axis::Z => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+            Axis::Other => {
+                // Rodrigues: R = c 1 + s [a]x + (1 - c) a a^T.
+                let a = &self.axis;
+                let t = 1.0 - c;
+                Matrix3::new(
+                    c + t * a.x * a.x,
+                    t * a.x * a.y - s * a.z,
+                    t * a.x * a.z + s * a.y,
+                    t * a.x * a.y + s * a.z,
+                    c + t * a.y * a.y,
+                    t * a.y * a.z - s * a.x,
+                    t * a.x * a.z - s * a.y,
+                    t * a.y * a.z + s * a.x,
+                    c + t * a.z * a.z,
+                )
             }
         }
     }
@@ -111,18 +146,24 @@ impl Joint {
     /// `rot_identity` says that the placement has no rotation (the common URDF case), which
     /// saves the matrix product.
     #[inline]
-    pub(crate) fn placed(&self, placement: &Se3, rot_identity: bool, q: f64) -> Se3 {
+    pub(crate) fn placed(&self, placement: &Se3, rot_identity: bool, d: &Displacement) -> Se3 {
         match (self.kind, rot_identity) {
-            (JointKind::Prismatic, true) => Se3::new(placement.rotation, placement.translation + self.axis * q),
+            (JointKind::Prismatic, true) => Se3::new(placement.rotation, placement.translation + self.axis * d.q),
             (JointKind::Prismatic, false) => {
-                Se3::new(placement.rotation, placement.translation + placement.rotation * (self.axis * q))
+                Se3::new(placement.rotation, placement.translation + placement.rotation * (self.axis * d.q))
             }
-            (JointKind::Revolute, true) => Se3::new(self.transform(q).rotation, placement.translation),
-            (JointKind::Revolute, false) => {
-                Se3::new(placement.rotation * self.transform(q).rotation, placement.translation)
-            }
+            (JointKind::Revolute, true) => Se3::new(self.rotation(d), placement.translation),
+            (JointKind::Revolute, false) => Se3::new(placement.rotation * self.rotation(d), placement.translation),
         }
     }
+}
+
+/// A joint coordinate with its sine and cosine (revolute) precomputed.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Displacement {
+    q: f64,
+    s: f64,
+    c: f64,
 }
 
 /// `(sin q, cos q)`: the platform's `sin_cos` with std, libm's without.
@@ -153,6 +194,41 @@ mod tests {
             assert!((a - b).norm() < 1e-15);
             let r = nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), 0.7);
             assert!((a - r.matrix()).norm() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn placed_is_the_matrix_product() {
+        let x =
+            Se3::new(nalgebra::Rotation3::from_euler_angles(0.4, -1.1, 2.0).into_inner(), Vector3::new(0.3, -0.2, 0.5));
+        let axes = [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(0.3, -0.5, 0.8)];
+        for kind in [JointKind::Revolute, JointKind::Prismatic] {
+            for axis in axes {
+                let j = Joint::new(kind, axis).unwrap();
+                let d = j.displacement(0.83);
+                let slow = x.compose(&j.transform(0.83));
+                let fast = j.placed(&x, false, &d);
+                assert!((fast.rotation - slow.rotation).norm() < 1e-15);
+                assert!((fast.translation - slow.translation).norm() < 1e-15);
+                let origin = Se3::new(Matrix3::identity(), x.translation);
+                let slow = origin.compose(&j.transform(0.83));
+                let fast = j.placed(&origin, true, &d);
+                assert!((fast.rotation - slow.rotation).norm() < 1e-15);
+                assert!((fast.translation - slow.translation).norm() < 1e-15);
+            }
+        }
+    }
+
+    #[test]
+    fn world_subspace_is_the_transformed_subspace() {
+        let x =
+            Se3::new(nalgebra::Rotation3::from_euler_angles(0.4, -1.1, 2.0).into_inner(), Vector3::new(0.3, -0.2, 0.5));
+        for kind in [JointKind::Revolute, JointKind::Prismatic] {
+            for axis in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(0.3, -0.5, 0.8)] {
+                let j = Joint::new(kind, axis).unwrap();
+                let (fast, slow) = (j.world_subspace(&x), x.act_motion(&j.subspace()));
+                assert!((fast.angular - slow.angular).norm() < 1e-15 && (fast.linear - slow.linear).norm() < 1e-15);
+            }
         }
     }
 

@@ -16,9 +16,16 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
         return Ok(());
     }
     for i in 1..model.njoints() {
-        let li = model.joints[i].placed(&model.placements[i], model.rot_identity[i], q[i - 1]);
+        let joint = &model.joints[i];
+        let li = joint.placed(&model.placements[i], model.rot_identity[i], &joint.displacement(q[i - 1]));
         let p = model.parents[i];
-        data.o_m_i[i] = if p == 0 { li } else { data.o_m_i[p].compose(&li) };
+        data.o_m_i[i] = if p == 0 {
+            li
+        } else if model.world_rot_identity[p] {
+            Se3::new(li.rotation, data.o_m_i[p].translation + li.translation)
+        } else {
+            data.o_m_i[p].compose(&li)
+        };
         data.li_m_i[i] = li;
     }
     data.kin_q.copy_from_slice(q);

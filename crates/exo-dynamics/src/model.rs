@@ -59,6 +59,9 @@ pub struct Model {
     pub(crate) placements: Vec<Se3>,
     /// Whether `placements[i]` has an identity rotation (saves work in `Joint::placed`).
     pub(crate) rot_identity: Vec<bool>,
+    /// Whether body i's world rotation is the identity in every configuration (the bodies of
+    /// a chain of prismatic joints from the universe, such as a floating base's x, y, z).
+    pub(crate) world_rot_identity: Vec<bool>,
     pub(crate) inertias: Vec<Inertia>,
     pub(crate) limits: Vec<JointLimits>,
     pub(crate) frames: Vec<Frame>,
@@ -179,6 +182,7 @@ impl ModelBuilder {
                 joints: alloc::vec![Joint::UNIVERSE],
                 placements: alloc::vec![Se3::IDENTITY],
                 rot_identity: alloc::vec![true],
+                world_rot_identity: alloc::vec![true],
                 inertias: alloc::vec![Inertia::ZERO],
                 limits: alloc::vec![JointLimits::default()],
                 frames: Vec::new(),
@@ -230,7 +234,10 @@ impl ModelBuilder {
         m.names.push(String::from(name));
         m.parents.push(parent);
         m.joints.push(joint);
-        m.rot_identity.push(placement.rotation == nalgebra::Matrix3::identity());
+        let rot_identity = placement.rotation == nalgebra::Matrix3::identity();
+        let fixed_rotation = rot_identity && joint.kind() == JointKind::Prismatic;
+        m.world_rot_identity.push(fixed_rotation && m.world_rot_identity[parent]);
+        m.rot_identity.push(rot_identity);
         m.placements.push(placement);
         m.inertias.push(Inertia::ZERO);
         m.limits.push(limits);

@@ -46,7 +46,8 @@ pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Res
     }
     data.kin_valid = false;
     for i in 1..model.njoints() {
-        data.li_m_i[i] = model.joints[i].placed(&model.placements[i], model.rot_identity[i], q[i - 1]);
+        let joint = &model.joints[i];
+        data.li_m_i[i] = joint.placed(&model.placements[i], model.rot_identity[i], &joint.displacement(q[i - 1]));
     }
     Ok(())
 }

@@ -352,7 +352,11 @@ impl OriginInertia {
     pub fn from_body(i: &Inertia, omb: &Se3) -> Self {
         let c = omb.act_point(&i.com);
         let r = &omb.rotation;
-        let ic = r * i.inertia * r.transpose();
+        // R I R^T, computing the symmetric product's upper triangle only.
+        let a = r * i.inertia;
+        let dot = |p: usize, q: usize| a[(p, 0)] * r[(q, 0)] + a[(p, 1)] * r[(q, 1)] + a[(p, 2)] * r[(q, 2)];
+        let (xx, xy, xz, yy, yz, zz) = (dot(0, 0), dot(0, 1), dot(0, 2), dot(1, 1), dot(1, 2), dot(2, 2));
+        let ic = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let mc = c * i.mass;
         // I_O = I_c + m (|c|^2 1 - c c^T)
         let mut io = ic - mc * c.transpose();
