@@ -90,6 +90,51 @@ fn bench(c: &mut Criterion) {
             exo_dynamics::frame_jdot_qdot(&f.model, &mut f.data, black_box(&f.q[i]), &f.v[i], sole)
         })
     });
+    g.bench_function("gravity_torques", |b| {
+        b.iter(|| exo_dynamics::gravity_torques(&f.model, &mut f.data, black_box(&f.q[next()])).map(|t| t[0]))
+    });
+    g.bench_function("frame_placement", |b| {
+        b.iter(|| exo_dynamics::frame_placement(&f.model, &mut f.data, black_box(&f.q[next()]), sole))
+    });
+    g.bench_function("frame_velocity", |b| {
+        b.iter(|| {
+            let i = next();
+            exo_dynamics::frame_velocity(&f.model, &mut f.data, black_box(&f.q[i]), &f.v[i], sole)
+        })
+    });
+    let point = nalgebra::Vector3::new(0.1, 0.05, 0.0);
+    let mut jp = DMatrix::zeros(3, nv);
+    g.bench_function("point_jacobian", |b| {
+        b.iter(|| {
+            let i = next();
+            let out = &mut jp.view_mut((0, 0), (3, nv));
+            exo_dynamics::point_jacobian(&f.model, &mut f.data, black_box(&f.q[i]), sole, &point, out)
+        })
+    });
+    g.bench_function("point_jdot_qdot", |b| {
+        b.iter(|| {
+            let i = next();
+            exo_dynamics::point_jdot_qdot(&f.model, &mut f.data, black_box(&f.q[i]), &f.v[i], sole, &point)
+        })
+    });
+    g.bench_function("center_of_mass", |b| {
+        b.iter(|| exo_dynamics::center_of_mass(&f.model, &mut f.data, black_box(&f.q[next()])))
+    });
+    g.bench_function("com_jdot_qdot", |b| {
+        b.iter(|| {
+            let i = next();
+            exo_dynamics::com_jdot_qdot(&f.model, &mut f.data, black_box(&f.q[i]), &f.v[i])
+        })
+    });
+    g.bench_function("kinetic_energy", |b| {
+        b.iter(|| {
+            let i = next();
+            exo_dynamics::kinetic_energy(&f.model, &mut f.data, black_box(&f.q[i]), &f.v[i])
+        })
+    });
+    g.bench_function("potential_energy", |b| {
+        b.iter(|| exo_dynamics::potential_energy(&f.model, &mut f.data, black_box(&f.q[next()])))
+    });
     let mut jcom = DMatrix::zeros(3, nv);
     g.bench_function("com_jacobian", |b| {
         b.iter(|| {
