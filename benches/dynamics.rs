@@ -52,6 +52,9 @@ fn bench(c: &mut Criterion) {
     g.bench_function("crba", |b| {
         b.iter(|| exo_dynamics::crba(&f.model, &mut f.data, black_box(&f.q[next()])).map(|m| m[(0, 0)]))
     });
+    g.bench_function("crba_cached_kinematics", |b| {
+        b.iter(|| exo_dynamics::crba(&f.model, &mut f.data, black_box(&f.q[0])).map(|m| m[(0, 0)]))
+    });
     g.bench_function("rnea", |b| {
         b.iter(|| {
             let i = next();

@@ -24,25 +24,29 @@ pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMat
         data.o_ic[i] =
             if inertia.mass > 0.0 { OriginInertia::from_body(inertia, omi) } else { OriginInertia::default() };
     }
+    // Rows below `stop` are the floating base's translations, filled without dot products.
+    let stop = if model.has_floating_base() { 3 } else { 0 };
     let m = data.mass_matrix.as_mut_slice();
     for i in (1..n).rev() {
         let f = data.o_ic[i].mul_motion(&data.o_s[i]);
-        // Column i - 1, rows of i and its ancestors (the upper triangle); mirrored below.
-        let col = &mut m[(i - 1) * nv..i * nv];
+        // Row and column i - 1 at i and its ancestors.
         let mut j = i;
-        while j != 0 {
-            col[j - 1] = data.o_s[j].dot(&f);
+        while j > stop {
+            let dij = data.o_s[j].dot(&f);
+            m[(i - 1) * nv + j - 1] = dij;
+            m[(j - 1) * nv + i - 1] = dij;
             j = model.parents[j];
+        }
+        // Floating base: the subspaces of base_x, base_y, base_z are the world axes, so
+        // their rows are the components of the world force.
+        for k in 0..j {
+            m[(i - 1) * nv + k] = f.force[k];
+            m[k * nv + i - 1] = f.force[k];
         }
         let p = model.parents[i];
         if p != 0 {
             let ic = data.o_ic[i];
             data.o_ic[p] += ic;
-        }
-    }
-    for c in 0..nv {
-        for r in (c + 1)..nv {
-            m[c * nv + r] = m[r * nv + c];
         }
     }
     Ok(&data.mass_matrix)
