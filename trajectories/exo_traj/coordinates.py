@@ -7,13 +7,12 @@ rates, E(yaw, pitch) on the Euler rates, omega = E [yaw_dot, pitch_dot, roll_dot
 """
 
 import casadi as cs
+import exo
 
-ACTUATED_JOINTS = [
-    f"{side}_{name}"
-    for side in ("l", "r")
-    for name in ("hip_frontal", "hip_transverse", "hip_sagittal", "knee", "ankle_sagittal", "ankle_henke")
-]
-NQ = 18
+# The coordinate order is exo-dynamics' one table (exo.JOINT_ORDER); the first six are the
+# floating base.
+ACTUATED_JOINTS = list(exo.JOINT_ORDER[6:])
+NQ = len(exo.JOINT_ORDER)
 
 
 def rot_x(a):

@@ -3,8 +3,8 @@
 
 use crate::data::Data;
 use crate::error::{check_input, DynError};
+use crate::kinematics::joint_placements;
 use crate::model::Model;
-use crate::rnea::joint_placements;
 use crate::spatial::{Force, Motion};
 use nalgebra::{DVector, Vector3};
 
@@ -37,9 +37,10 @@ pub fn aba<'d>(
         let s = model.joints[i].subspace().to_vector();
         let u_s = data.ia[i] * s;
         let d = s.dot(&u_s);
-        // Written so that a NaN also fails.
+        // Relative to the inertia's size, so that a near-singular pose (the ZYX Euler chain at
+        // pitch = +-pi/2) fails too; written so that a NaN also fails.
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        if !(d > 0.0) {
+        if !(d > 1e-12 * data.ia[i].abs().max()) {
             return Err(DynError::SingularInertia { joint: i });
         }
         let d_inv = 1.0 / d;

@@ -51,6 +51,8 @@ pub struct Data {
     pub(crate) kin_q: Vec<f64>,
     /// Whether `o_m_i` and `kin_q` are valid.
     pub(crate) kin_valid: bool,
+    /// The id of the model this workspace was built for.
+    pub(crate) model_id: usize,
 }
 
 impl Data {
@@ -78,6 +80,7 @@ impl Data {
             subtree_mc: vec![Vector3::zeros(); n],
             kin_q: vec![0.0; nv],
             kin_valid: false,
+            model_id: model.id,
         }
     }
 }

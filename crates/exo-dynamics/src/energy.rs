@@ -18,6 +18,11 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 
 /// Gravitational potential energy `-sum m_i g . c_i`, J (zero at the world origin).
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64, DynError> {
-    let com = crate::com::center_of_mass(model, data, q)?;
-    Ok(-model.total_mass() * model.gravity.dot(&com))
+    crate::kinematics::forward_kinematics(model, data, q)?;
+    let mut e = 0.0;
+    for i in 1..model.njoints() {
+        let inertia = &model.inertias[i];
+        e -= inertia.mass * model.gravity.dot(&data.o_m_i[i].act_point(&inertia.com));
+    }
+    Ok(e)
 }

@@ -27,6 +27,13 @@ pub enum DynError {
     FloatingBaseNotFirst,
     /// The model has no moving mass, so its centre of mass is undefined.
     Massless,
+    /// A [`crate::Data`] used with a model other than the one it was built for.
+    DataMismatch,
+    /// A model's joints are not in the order required (see [`crate::EXO_JOINT_ORDER`]).
+    JointOrder {
+        /// The first `q` index where the order differs.
+        index: usize,
+    },
     /// A frame index that the model does not have.
     UnknownFrame {
         /// The index given.
@@ -67,6 +74,10 @@ impl fmt::Display for DynError {
             }
             DynError::FloatingBaseNotFirst => write!(f, "the floating base must be added before any other joint"),
             DynError::Massless => write!(f, "the model has no moving mass: its centre of mass is undefined"),
+            DynError::DataMismatch => write!(f, "this Data was built for another model"),
+            DynError::JointOrder { index } => {
+                write!(f, "joint at q index {index} is not the one the exo coordinate order requires")
+            }
             DynError::UnknownFrame { index } => write!(f, "frame index {index} is not in the model"),
             DynError::UnknownJoint { index } => write!(f, "joint index {index} is not in the model"),
             DynError::ZeroAxis { joint } => write!(f, "joint {joint} has a zero-length or non-finite axis"),

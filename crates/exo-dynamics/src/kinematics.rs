@@ -11,6 +11,7 @@ use crate::spatial::{Motion, Se3};
 /// The result is cached: calling again with the same `q` (bit for bit) does no work, so
 /// several frame queries at one state pay for one pass. Allocation-free.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
+    check_data(model, data)?;
     check_input("q", q, model.nq())?;
     if data.kin_valid && data.kin_q.as_slice() == q {
         return Ok(());
@@ -31,6 +32,32 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
     data.kin_q.copy_from_slice(q);
     data.kin_valid = true;
     Ok(())
+}
+
+/// Fills `data.li_m_i` for `q`, reusing the forward-kinematics cache when it holds this `q`.
+/// When it does not, the cache is marked stale (the world poses are not recomputed here).
+pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
+    check_data(model, data)?;
+    check_input("q", q, model.nq())?;
+    if data.kin_valid && data.kin_q.as_slice() == q {
+        return Ok(());
+    }
+    data.kin_valid = false;
+    for i in 1..model.njoints() {
+        let joint = &model.joints[i];
+        data.li_m_i[i] = joint.placed(&model.placements[i], model.rot_identity[i], &joint.displacement(q[i - 1]));
+    }
+    Ok(())
+}
+
+/// A [`Data`] must be used with the model it was built for (its buffers are sized for it).
+#[inline]
+fn check_data(model: &Model, data: &Data) -> Result<(), DynError> {
+    if data.model_id == model.id {
+        Ok(())
+    } else {
+        Err(DynError::DataMismatch)
+    }
 }
 
 /// The pose of body `joint` in the world after [`forward_kinematics`].

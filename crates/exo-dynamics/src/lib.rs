@@ -10,7 +10,9 @@
 //! [`kinetic_energy`], [`potential_energy`].
 //!
 //! A floating base is six virtual joints (Px, Py, Pz, Rz, Ry, Rx: ZYX Euler angles) ahead of
-//! the root body, so `q` has the paper's eq. 3 coordinates and D(q) is the paper's D.
+//! the root body, so `q` has the paper's eq. 3 coordinates and D(q) is the paper's D. Like any
+//! Euler chain it is singular at pitch = +-pi/2 (there [`aba`] fails with
+//! [`DynError::SingularInertia`]); sit-to-stand stays far from it.
 //! The core is `#![no_std]` (with `alloc` for building models); URDF loading is the `urdf`
 //! feature.
 //!
@@ -58,6 +60,6 @@ pub use error::DynError;
 pub use frames::{frame_jacobian, frame_jdot_qdot, frame_placement, frame_velocity, point_jacobian, point_jdot_qdot};
 pub use joint::{Joint, JointKind};
 pub use kinematics::forward_kinematics;
-pub use model::{Frame, FrameId, JointLimits, Model, ModelBuilder, FLOATING_BASE_JOINTS};
+pub use model::{Frame, FrameId, JointLimits, Model, ModelBuilder, EXO_JOINT_ORDER, FLOATING_BASE_JOINTS};
 pub use rnea::{gravity_torques, nonlinear_effects, rnea};
 pub use spatial::{Force, Inertia, Motion, Se3};

@@ -10,7 +10,11 @@ use crate::joint::{Joint, JointKind};
 use crate::spatial::{Inertia, Se3};
 use alloc::string::String;
 use alloc::vec::Vec;
+use core::sync::atomic::{AtomicUsize, Ordering};
 use nalgebra::Vector3;
+
+/// Source of [`Model`] ids, so that a [`crate::Data`] is only used with its own model.
+static NEXT_MODEL_ID: AtomicUsize = AtomicUsize::new(1);
 
 /// Index of a frame of the model (see [`Model::frame_id`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -44,11 +48,37 @@ pub struct Frame {
     pub parent: usize,
     /// Its pose in that body's frame.
     pub placement: Se3,
+    /// The mass of the URDF link it stands for (already part of its body's inertia), kg.
+    pub mass: f64,
 }
 
 /// The names of the six virtual joints of a floating base, in `q` order (x, y, z, then the
 /// ZYX Euler angles yaw, pitch, roll of the root body).
 pub const FLOATING_BASE_JOINTS: [&str; 6] = ["base_x", "base_y", "base_z", "base_yaw", "base_pitch", "base_roll"];
+
+/// The exo-system's coordinates `q` (DESIGN.md; the paper's eq. 3 completed with the right
+/// sagittal ankle): the floating base, then each leg from the hip down, left then right.
+/// The one table of this order: everything else asks it by name.
+pub const EXO_JOINT_ORDER: [&str; 18] = [
+    "base_x",
+    "base_y",
+    "base_z",
+    "base_yaw",
+    "base_pitch",
+    "base_roll",
+    "l_hip_frontal",
+    "l_hip_transverse",
+    "l_hip_sagittal",
+    "l_knee",
+    "l_ankle_sagittal",
+    "l_ankle_henke",
+    "r_hip_frontal",
+    "r_hip_transverse",
+    "r_hip_sagittal",
+    "r_knee",
+    "r_ankle_sagittal",
+    "r_ankle_henke",
+];
 
 /// An immutable kinematic tree of 1-DoF joints with rigid bodies.
 #[derive(Debug, Clone)]
@@ -68,6 +98,8 @@ pub struct Model {
     pub(crate) gravity: Vector3<f64>,
     pub(crate) floating_base: bool,
     pub(crate) mass: f64,
+    /// Identifies this model to the [`crate::Data`] built for it.
+    pub(crate) id: usize,
 }
 
 impl Model {
@@ -158,6 +190,15 @@ impl Model {
     pub fn gravity(&self) -> &Vector3<f64> {
         &self.gravity
     }
+
+    /// Checks that the joints are exactly `order`, in `q` order.
+    pub fn check_joint_order(&self, order: &[&str]) -> Result<(), DynError> {
+        let names = &self.names[1..];
+        match (0..order.len().max(names.len())).find(|&k| names.get(k).map(String::as_str) != order.get(k).copied()) {
+            None => Ok(()),
+            Some(index) => Err(DynError::JointOrder { index }),
+        }
+    }
 }
 
 /// Builds a [`Model`] joint by joint; [`ModelBuilder::build`] freezes it.
@@ -189,12 +230,13 @@ impl ModelBuilder {
                 gravity: Vector3::new(0.0, 0.0, -9.81),
                 floating_base: false,
                 mass: 0.0,
+                id: 0,
             },
         }
     }
 
     /// Sets gravity (world frame, m/s^2).
-    pub fn gravity(mut self, g: Vector3<f64>) -> Self {
+    pub fn gravity(&mut self, g: Vector3<f64>) -> &mut Self {
         self.model.gravity = g;
         self
     }
@@ -263,8 +305,16 @@ impl ModelBuilder {
         if joint >= self.model.joints.len() {
             return Err(DynError::UnknownJoint { index: joint });
         }
-        self.model.frames.push(Frame { name: String::from(name), parent: joint, placement });
+        self.model.frames.push(Frame { name: String::from(name), parent: joint, placement, mass: 0.0 });
         Ok(FrameId(self.model.frames.len() - 1))
+    }
+
+    /// Adds a frame for a link whose inertia (of mass `mass`) was added to the body of
+    /// `joint`; the mass is kept for reports.
+    pub fn add_link_frame(&mut self, name: &str, joint: usize, placement: Se3, mass: f64) -> Result<FrameId, DynError> {
+        let id = self.add_frame(name, joint, placement)?;
+        self.model.frames[id.0].mass = mass;
+        Ok(id)
     }
 
     /// The number of joints so far (universe included).
@@ -274,6 +324,7 @@ impl ModelBuilder {
 
     /// Freezes the model.
     pub fn build(mut self) -> Model {
+        self.model.id = NEXT_MODEL_ID.fetch_add(1, Ordering::Relaxed);
         // Mass welded to the universe (a fixed base's root) has no dynamics and is left out of the
         // total, the CoM and the potential energy, as Pinocchio does.
         self.model.mass = self.model.inertias[1..].iter().map(|i| i.mass).sum();

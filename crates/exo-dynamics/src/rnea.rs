@@ -3,6 +3,7 @@
 
 use crate::data::Data;
 use crate::error::{check_input, DynError};
+use crate::kinematics::joint_placements;
 use crate::model::Model;
 use crate::spatial::Motion;
 use nalgebra::DVector;
@@ -35,21 +36,6 @@ pub fn nonlinear_effects<'d>(
 /// The generalised gravity `G(q)` (RNEA with zero velocity and acceleration). Writes `data.tau`.
 pub fn gravity_torques<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DVector<f64>, DynError> {
     rnea_impl(model, data, q, None, None)
-}
-
-/// Fills `data.li_m_i` for `q`, reusing the forward-kinematics cache when it holds this `q`.
-/// When it does not, the cache is marked stale (the world poses are not recomputed here).
-pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
-    check_input("q", q, model.nq())?;
-    if data.kin_valid && data.kin_q.as_slice() == q {
-        return Ok(());
-    }
-    data.kin_valid = false;
-    for i in 1..model.njoints() {
-        let joint = &model.joints[i];
-        data.li_m_i[i] = joint.placed(&model.placements[i], model.rot_identity[i], &joint.displacement(q[i - 1]));
-    }
-    Ok(())
 }
 
 fn rnea_impl<'d>(

@@ -12,7 +12,7 @@ use crate::model::{is_symmetric_psd, JointLimits, Model, ModelBuilder};
 use crate::spatial::{Inertia, Se3};
 use crate::DynError;
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::string::{String, ToString};
 use std::vec::Vec;
@@ -283,11 +283,11 @@ fn build(robot: &urdf_rs::Robot, base: Base) -> Result<Model, UrdfError> {
             return Err(UrdfError::Duplicate { kind: "link", name: l.name.clone() });
         }
     }
-    let mut joint_names: HashMap<&str, ()> = HashMap::new();
+    let mut joint_names: HashSet<&str> = HashSet::new();
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (k, j) in robot.joints.iter().enumerate() {
-        if joint_names.insert(j.name.as_str(), ()).is_some() {
+        if !joint_names.insert(j.name.as_str()) {
             return Err(UrdfError::Duplicate { kind: "joint", name: j.name.clone() });
         }
         let find = |role: &'static str, link: &str| {
@@ -310,6 +310,10 @@ fn build(robot: &urdf_rs::Robot, base: Base) -> Result<Model, UrdfError> {
         children[p].push(k);
     }
     let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    if roots.is_empty() && !robot.links.is_empty() {
+        // Every link has a parent: following parents from any link must come back round.
+        return Err(UrdfError::Loop(robot.links[0].name.clone()));
+    }
     if roots.len() != 1 {
         return Err(UrdfError::Roots(roots.iter().map(|&l| robot.links[l].name.clone()).collect()));
     }
@@ -336,7 +340,7 @@ fn build(robot: &urdf_rs::Robot, base: Base) -> Result<Model, UrdfError> {
         if inertia.mass > 0.0 {
             b.add_inertia(body, &inertia.transformed(&x)).map_err(UrdfError::Model)?;
         }
-        b.add_frame(&link.name, body, x).map_err(UrdfError::Model)?;
+        b.add_link_frame(&link.name, body, x, inertia.mass).map_err(UrdfError::Model)?;
         for &k in children[l].iter().rev() {
             let j = &robot.joints[k];
             stack.push((links[j.child.link.as_str()], body, x.compose(&pose(&j.origin)), Some(k)));

@@ -208,10 +208,39 @@ fn massless_model_has_no_center_of_mass() {
     let m = b.build();
     let mut data = Data::new(&m);
     assert_eq!(center_of_mass(&m, &mut data, &[0.1]).unwrap_err(), DynError::Massless);
-    assert_eq!(potential_energy(&m, &mut data, &[0.1]).unwrap_err(), DynError::Massless);
+    assert_eq!(potential_energy(&m, &mut data, &[0.1]), Ok(0.0), "no mass, no energy");
     assert_eq!(com_jdot_qdot(&m, &mut data, &[0.1], &[0.2]).unwrap_err(), DynError::Massless);
     let mut j = DMatrix::zeros(3, 1);
     assert_eq!(com_jacobian(&m, &mut data, &[0.1], &mut j.view_mut((0, 0), (3, 1))).unwrap_err(), DynError::Massless);
+}
+
+#[test]
+fn data_of_another_model_is_rejected() {
+    let mut r = rng(8200);
+    let (a, b) = (random_tree(&mut r, &TreeSpec::new(true)).model, random_tree(&mut r, &TreeSpec::new(true)).model);
+    let mut data_a = Data::new(&a);
+    let (q, v) = (random_q(&mut r, &b), random_v(&mut r, &b));
+    assert_eq!(forward_kinematics(&b, &mut data_a, &q), Err(DynError::DataMismatch));
+    assert_eq!(rnea(&b, &mut data_a, &q, &v, &v).unwrap_err(), DynError::DataMismatch);
+    assert_eq!(aba(&b, &mut data_a, &q, &v, &v).unwrap_err(), DynError::DataMismatch);
+    assert_eq!(crba(&b, &mut data_a, &q).unwrap_err(), DynError::DataMismatch);
+    assert_eq!(kinetic_energy(&b, &mut data_a, &q, &v).unwrap_err(), DynError::DataMismatch);
+    // A clone of a model is the same model.
+    let a2 = a.clone();
+    assert!(crba(&a2, &mut data_a, &random_q(&mut r, &a)).is_ok());
+}
+
+#[test]
+fn euler_singularity_is_an_error_in_aba() {
+    let mut r = rng(8300);
+    let tree = random_tree(&mut r, &TreeSpec::new(true));
+    let m = &tree.model;
+    let mut data = Data::new(m);
+    let mut q = random_q(&mut r, m);
+    q[4] = std::f64::consts::FRAC_PI_2;
+    let v = random_v(&mut r, m);
+    let tau = vec![0.0; m.nv()];
+    assert!(matches!(aba(m, &mut data, &q, &v, &tau), Err(DynError::SingularInertia { .. })));
 }
 
 #[test]

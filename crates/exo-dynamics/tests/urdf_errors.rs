@@ -135,8 +135,8 @@ fn link_with_two_parents() {
 fn loop_without_a_root() {
     let body = link("a") + &link("b") + &joint("j1", "revolute", "a", "b") + &joint("j2", "revolute", "b", "a");
     let e = error(&body);
-    assert!(matches!(&e, UrdfError::Roots(r) if r.is_empty()), "{e:?}");
-    assert_names(&e, &["root"]);
+    assert!(matches!(&e, UrdfError::Loop(l) if l == "a"), "{e:?}");
+    assert_names(&e, &["'a'", "loop"]);
 }
 
 #[test]

@@ -90,7 +90,8 @@ impl Model {
         self.model.frames().iter().map(|f| f.name.clone()).collect()
     }
 
-    /// Total mass, kg.
+    /// Total mass of the moving bodies, kg (with a fixed base, mass welded to the world is
+    /// left out, as Pinocchio does).
     #[getter]
     fn mass(&self) -> f64 {
         self.model.total_mass()

@@ -26,7 +26,7 @@ pub enum SummaryError {
     /// The model lacks a frame the summary needs.
     #[error("model has no frame '{0}'")]
     MissingFrame(&'static str),
-    /// A dynamics call failed.
+    /// A dynamics call failed, or the model does not have the exo's joints in order.
     #[error("dynamics: {0}")]
     Dynamics(#[from] exo_dynamics::DynError),
 }
@@ -69,8 +69,10 @@ pub fn standing_configuration(model: &Model, data: &mut Data) -> Result<Vec<f64>
 }
 
 /// The summary text of the floating-base model in `urdf` (with the sidecar beside it, if any).
+/// The model must have the exo-system's coordinates ([`exo_dynamics::EXO_JOINT_ORDER`]).
 pub fn summary(urdf: &Path) -> Result<String, SummaryError> {
     let model = Model::from_urdf_file(urdf, Base::Floating)?;
+    model.check_joint_order(&exo_dynamics::EXO_JOINT_ORDER)?;
     let sidecar_path = urdf.with_file_name("limits.json");
     let sidecar = if sidecar_path.exists() { Some(read_sidecar(&sidecar_path)?) } else { None };
     let mut data = Data::new(&model);
@@ -92,8 +94,8 @@ pub fn summary(urdf: &Path) -> Result<String, SummaryError> {
     let _ = writeln!(s);
     let _ = writeln!(
         s,
-        "{:>2}  {:<18} {:<9} {:>24} {:>9} {:>21} {:>9} {:>10}",
-        "q", "joint", "type", "axis", "body kg", "hardware deg", "max N m", "opt deg"
+        "{:>2}  {:<18} {:<9} {:>24} {:>9} {:>21} {:>9} {:>9} {:>15}",
+        "q", "joint", "type", "axis", "body kg", "hardware deg", "max N m", "nom N m", "opt deg"
     );
     for (k, name) in model.joint_names().enumerate() {
         let i = k + 1;
@@ -110,21 +112,25 @@ pub fn summary(urdf: &Path) -> Result<String, SummaryError> {
             "free".to_string()
         };
         let effort = if lim.effort.is_finite() { format!("{:.0}", lim.effort) } else { "-".to_string() };
-        let opt = sidecar
-            .as_ref()
-            .and_then(|m| m.get(name))
-            .map_or("-".to_string(), |j| format!("[{:.1}, {:.1}]", deg(j.opt_lower_rad), deg(j.opt_upper_rad)));
+        let side = sidecar.as_ref().and_then(|m| m.get(name));
+        let opt =
+            side.map_or("-".to_string(), |j| format!("[{:.1}, {:.1}]", deg(j.opt_lower_rad), deg(j.opt_upper_rad)));
+        let nominal = side.map_or("-".to_string(), |j| format!("{:.0}", j.torque_nominal_nm));
         let _ = writeln!(
             s,
-            "{k:>2}  {name:<18} {kind:<9} [{:7.4}, {:7.4}, {:7.4}] {mass:>9.3} {hw:>21} {effort:>9} {opt:>10}",
+            "{k:>2}  {name:<18} {kind:<9} [{:7.4}, {:7.4}, {:7.4}] {mass:>9.3} {hw:>21} {effort:>9} {nominal:>9} {opt:>15}",
             axis.x, axis.y, axis.z
         );
     }
+    let _ = writeln!(s, "(Table 8 maximum torque from the URDF effort, nominal and Table 7 bounds from limits.json)");
     let _ = writeln!(s);
-    let _ = writeln!(s, "frames ({}), position at the standing configuration (m):", model.frames().len());
+    let _ =
+        writeln!(s, "frames ({}): every URDF link, its own mass and its position standing (m):", model.frames().len());
     for (k, f) in model.frames().iter().enumerate() {
         let p = frame_placement(&model, &mut data, &q, exo_dynamics::FrameId(k))?.translation;
-        let _ = writeln!(s, "  {:<22} [{:8.4}, {:8.4}, {:8.4}]", f.name, p.x, p.y, p.z);
+        let body = model.joint_names().nth(f.parent.wrapping_sub(1)).unwrap_or("universe");
+        let _ =
+            writeln!(s, "  {:<22} {:>8.3} kg  on {:<17} [{:8.4}, {:8.4}, {:8.4}]", f.name, f.mass, body, p.x, p.y, p.z);
     }
     Ok(s)
 }

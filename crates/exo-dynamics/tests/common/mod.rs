@@ -128,7 +128,7 @@ pub fn joint(rng: &mut ChaCha8Rng) -> Joint {
 pub fn random_tree(rng: &mut ChaCha8Rng, spec: &TreeSpec) -> Tree {
     let mut b = ModelBuilder::new();
     if let Some(g) = spec.gravity {
-        b = b.gravity(g);
+        b.gravity(g);
     }
     let root = if spec.floating { b.floating_base().expect("empty builder") } else { 0 };
     let n = rng.random_range(spec.joints.clone());
