@@ -145,14 +145,17 @@ class ChairToStand:
             # the full quantities are their mirror images (MIRROR_* maps). Constraining
             # left = right instead would make IPOPT's Jacobian rank-deficient.
             qr, vr, ar = o.variable(9, n), o.variable(9, n), o.variable(9, n)
+            # Forces and torques are decision variables in units of their natural scale (total
+            # weight, user weight, Table 8 torque), so that IPOPT sees numbers of order one.
             ul, zr, gr = o.variable(6, n), o.variable(2, n), o.variable(8 if sitting else 6, n)
+            u_scale = np.array([self.limits["joints"][jn]["torque_max_nm"] for jn in ACTUATED_JOINTS[:6]])
             d = {
                 "q": MIRROR_Q @ qr,
                 "v": MIRROR_Q @ vr,
                 "a": MIRROR_Q @ ar,
-                "u": MIRROR_U @ ul,
-                "zeta": MIRROR_ZETA @ zr,
-                "gamma": (MIRROR_GAMMA_SIT if sitting else MIRROR_GAMMA_STAND) @ gr,
+                "u": MIRROR_U @ (u_scale[:, None] * ul),
+                "zeta": MIRROR_ZETA @ (self.user_weight * zr),
+                "gamma": (MIRROR_GAMMA_SIT if sitting else MIRROR_GAMMA_STAND) @ (self.weight * gr),
                 "T": o.variable(),
                 "_reduced": (qr, vr, ar, ul, zr, gr),
             }
@@ -171,15 +174,21 @@ class ChairToStand:
                 bu = cs.vertcat(cs.DM.zeros(6), u[:, k])
                 residual = self.dyn.mass_matrix(qk) @ ak + self.dyn.bias(qk, vk) - bu - j.T @ g[:, k] - j_ext.T @ z[:, k]
                 # The other rows (y, yaw, roll, right leg) hold by mirror symmetry.
-                o.subject_to(residual[REDUCED] == 0)
-                # Contacts at position level: soles flat at their placement, chair point fixed.
-                # With the symmetry imposed below, the left sole's constraints imply the right
-                # sole's (stating both would make IPOPT's constraint Jacobian rank-deficient).
-                o.subject_to(self._pos("l_sole", qk) == feet["l_sole"])
-                r = self._rot("l_sole", qk)
-                o.subject_to(cs.vertcat(r[2, 0], r[2, 1], r[1, 0]) == 0)
+                o.subject_to(residual[REDUCED] / self.weight == 0)
+                # Contacts (eq. 2) at acceleration level at every knot, J a + Jdot v = 0, and at
+                # position level at the first knot (velocities start at zero): the wrenches are
+                # then tied to the contact directly (position-level constraints alone leave them
+                # to second differences of the positions, which stalls IPOPT). The left sole and
+                # the chair's x and z stand for all contacts by symmetry.
+                acc = self._frames["l_sole"][1](qk) @ ak + self._frames["l_sole"][2](qk, vk)
+                o.subject_to(acc == 0)
                 if sitting:
-                    # y of the sitting point is 0 by symmetry.
+                    acc_c = self._frames["sitting_point"][1](qk) @ ak + self._frames["sitting_point"][2](qk, vk)
+                    o.subject_to(cs.vertcat(acc_c[0], acc_c[2]) == 0)
+                if sitting and k == 0:
+                    o.subject_to(self._pos("l_sole", qk) == feet["l_sole"])
+                    r = self._rot("l_sole", qk)
+                    o.subject_to(cs.vertcat(r[2, 0], r[2, 1], r[1, 0]) == 0)
                     p = self._pos("sitting_point", qk)
                     o.subject_to(cs.vertcat(p[0], p[2]) == cs.vertcat(chair[0], chair[2]))
                 # Where an equality fixes a quantity at the edge of its inequality (the chair's
@@ -207,7 +216,7 @@ class ChairToStand:
                     + 1e-6 * cs.sumsqr(g[:, k] / self.weight)
                 )
             if sitting:
-                fz = d["_reduced"][5][7, :]
+                fz = self.weight * d["_reduced"][5][7, :]
                 # Chair force rate (Table 10; F_chair0 / t_min_sit, in N/s, see README).
                 rate = self.s_rate_limit()
                 o.subject_to(o.bounded(-rate * h, fz[1:] - fz[:-1], rate * h))
@@ -321,7 +330,7 @@ class ChairToStand:
             share[2] = self.weight / (3 if name == "sitting" else 2)
             if name == "sitting":
                 share[7] = self.weight / 3
-            self.opti.set_initial(gr, np.tile(share[:, None], (1, n)))
+            self.opti.set_initial(gr, np.tile(share[:, None] / self.weight, (1, n)))
 
     def solve(self, seated, standing, max_iter=3000, print_level=0):
         self._guess(seated, standing)
