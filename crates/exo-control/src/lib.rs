@@ -1,9 +1,16 @@
 //! exo-control: the real-time QP input-output controllers (SU, SP) and the hybrid
 //! supervisor of the sit-to-stand motions (Mungai & Grizzle 2021, Sections IV and VI).
 //!
-//! NOTE: filled by the exo-control issue; today it only fixes the crate's place in the
-//! workspace (it depends on exo-dynamics, nothing above it).
-#![no_std]
+//! The controller itself (to come, the exo-control issue) is `no_std`-friendly real-time
+//! code. The `std` feature (on by default) adds [`motion`], the loader of the nominal
+//! motions' MCAP files.
+#![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 
 pub use exo_dynamics;
+
+#[cfg(feature = "std")]
+pub mod motion;
+
+#[cfg(feature = "std")]
+pub use motion::{Motion, MotionError};

@@ -1,0 +1,101 @@
+"""A small synthetic motion for the motion-file tests (Python and Rust).
+
+Its values follow simple formulas so that the Rust test (crates/exo-control/tests/
+motion_file.rs) can recompute them: it is no physical motion. Running this file rewrites the
+Rust test's fixture, crates/exo-control/tests/data/example_motion.mcap, with the writer:
+
+    .venv/bin/python tests/python/motion_example.py
+"""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "trajectories"))
+from exo_traj import motion_file as mf  # noqa: E402
+
+DATA = ROOT / "crates" / "exo-control" / "tests" / "data"
+FIXTURE = DATA / "example_motion.mcap"
+MODEL = DATA / "example_model.urdf"
+
+# name, contacts, guard, t_start, duration, knots, Bezier degree
+DOMAINS = [
+    ("sitting", ["right_foot", "left_foot", "chair"], "chair_fz_zero", 0.0, 1.2, 4, 5),
+    ("standing", ["right_foot", "left_foot"], "end", 1.2, 2.0, 5, 6),
+]
+OUTPUTS = ["torso_pitch", "knee", "hip_sagittal", "ankle_sagittal"]
+H0_COLUMNS = [4, 9, 8, 10]
+
+
+def box(x0, x1, y0, y1):
+    return [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+
+
+def example_motion() -> dict:
+    domains = []
+    for di, (name, contacts, guard, t0, duration, n, degree) in enumerate(DOMAINS):
+        nc = sum(mf.CONTACT_DIMS[c] for c in contacts)
+        t = np.array([t0 + duration * k / (n - 1) for k in range(n)])
+        q = np.array([[0.01 * (j + 1) + 0.001 * k + 0.1 * di for k in range(n)] for j in range(18)])
+        zeta_world = np.array([[10.0 + k, 0.0, 50.0 - 2.0 * k] for k in range(n)]).T
+        knots = {
+            "t": t,
+            "q": q,
+            "qdot": np.array([[0.02 * (j + 1) - 0.001 * k for k in range(n)] for j in range(18)]),
+            "qddot": np.array([[-0.03 * (j + 1) + 0.002 * k for k in range(n)] for j in range(18)]),
+            "u": np.array([[1.5 * (j + 1) - 0.5 * k for k in range(n)] for j in range(12)]),
+            "zeta_world": zeta_world,
+            "zeta_torso": np.array([mf.torso_rotation(q[:, k]).T @ zeta_world[:, k] for k in range(n)]).T,
+            "wrench": np.array([[100.0 - j + 0.25 * k for k in range(n)] for j in range(nc)]),
+            "zmp": np.array([[0.05 - 0.01 * k, 0.0] for k in range(n)]).T,
+            "com": np.array([[0.01 * k, 0.0, 0.7 + 0.05 * k] for k in range(n)]).T,
+        }
+        h0 = np.zeros((len(OUTPUTS), 18))
+        for r, col in enumerate(H0_COLUMNS):
+            h0[r, col] = 1.0
+        domains.append(
+            {
+                "name": name,
+                "t_start": t0,
+                "duration": duration,
+                "contacts": contacts,
+                "guard": guard,
+                "knots": knots,
+                "virtual_constraints": {
+                    "outputs": OUTPUTS,
+                    "h0": h0,
+                    "quadratic": [{"row": 0, "i": 4, "j": 4, "coef": 0.5}],
+                    "metrics": {"condition_number": 3.5 + di},
+                },
+                "bezier": {
+                    "degree": degree,
+                    "coefficients": np.array([[0.1 * r + 0.01 * m + di for m in range(degree + 1)] for r in range(len(OUTPUTS))]),
+                    "fit_error": np.array([1e-4 * (r + 1) for r in range(len(OUTPUTS))]),
+                },
+            }
+        )
+    return {
+        "name": "example_motion",
+        "pipeline_version": "0.0.0-test",
+        "urdf": mf.urdf_ref(MODEL, ROOT),
+        "user": {"name": "example user", "mass_kg": 73.0, "height_m": 1.73},
+        "chair_height_m": 0.6,
+        "friction": {"mu_feet": 0.9, "mu_chair": 0.5, "gamma_feet_m": 0.03},
+        "support_polygons": {
+            "sp_both": box(-0.5, 0.13, -0.33, 0.33),
+            "sp_both_opt": box(-0.47, 0.10, -0.30, 0.30),
+            "sp_feet": box(-0.12, 0.13, -0.33, 0.33),
+            "sp_feet_opt": box(-0.09, 0.10, -0.30, 0.30),
+        },
+        "feet": {"r_sole_m": [0.0, -0.25, 0.0], "l_sole_m": [0.0, 0.25, 0.0]},
+        "chair_point_m": [-0.47, 0.0, 0.6],
+        "solver": {"name": "ipopt", "status": "Solve_Succeeded", "objective": 0.19, "iterations": 130, "solve_time_s": 23.2},
+        "domains": domains,
+    }
+
+
+if __name__ == "__main__":
+    mf.write_motion(FIXTURE, example_motion())
+    print(f"wrote {FIXTURE.relative_to(ROOT)} ({FIXTURE.stat().st_size} bytes)")
