@@ -361,4 +361,24 @@ class ChairToStand:
             out[name] = {key: np.asarray(sol.value(var)) for key, var in d.items() if not key.startswith("_")}
         out["feet"] = {"x": float(sol.value(self.foot_x)), "width": float(sol.value(self.foot_width))}
         out["chair_x"] = float(sol.value(self.chair_x))
+        out["status"] = str(sol.stats()["return_status"])
         return out
+
+    def polygons(self, out) -> dict:
+        """The support polygons of the solution as counter-clockwise boxes (world x, y):
+        SP_both (the soles and the chair up to the sitting point), SP_feet, and their
+        SP_*_opt versions shrunk by the margin."""
+        half_len, half_w = self.sole["length_m"] / 2, self.sole["width_m"] / 2
+        heel, toe = out["feet"]["x"] - half_len, out["feet"]["x"] + half_len
+        outer = out["feet"]["width"] / 2 + half_w
+        m = self.s.zmp_margin
+
+        def box(x0, x1, y0, y1):
+            return [[x0, y0], [x1, y0], [x1, y1], [x0, y1]]
+
+        return {
+            "sp_both": box(out["chair_x"], toe, -outer, outer),
+            "sp_both_opt": box(out["chair_x"] + m, toe - m, -outer + m, outer - m),
+            "sp_feet": box(heel, toe, -outer, outer),
+            "sp_feet_opt": box(heel + m, toe - m, -outer + m, outer - m),
+        }
