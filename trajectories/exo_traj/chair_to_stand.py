@@ -1,16 +1,15 @@
 """Chair-to-stand (Section II-C): hybrid trapezoidal collocation over sitting and standing.
 
-Decision variables per knot: q, v, a (18 each), u (12), the user force zeta in world axes
-(3; Table 10 bounds it in the spatial frame) and the contact wrenches Gamma in DESIGN.md's
-order [right foot (6), left foot (6), chair (3)]; per domain its duration; once, the feet
-placement and the chair point. Contacts are holonomic constraints at position level at every
-knot (feet flat 6-D, chair point 3-D); the wrenches are the multipliers of eq. 1. Sitting ends
-when the chair's vertical force reaches 0 (eq. 6).
-
-NOTE: a first version: the symmetric motion (base y, yaw, roll zero; left = right joint
-angles, which the mirrored axes make mirror-symmetric); constraints of eq. 7-11, Tables 7-12
-as listed in `constraints()`. Trapezoidal rule: second-order, cheap, and the knots are
-exactly what the MCAP file stores.
+The knots carry q, v, a (18 each), u (12), the user force zeta in world axes (Table 10 bounds
+it in the spatial frame) and the contact wrenches Gamma in DESIGN.md's order [right foot (6),
+left foot (6), chair (3)]; each domain has a free duration; the feet placement and the chair
+point are decision variables too. The motion is symmetric by construction: the decision
+variables are its sagittal half, mirrored by the MIRROR_* maps (the mirrored joint axes make
+equal left and right angles mirror-symmetric). Contacts (eq. 2) hold at acceleration level at
+every knot and at position level at the first; the wrenches are the multipliers of eq. 1.
+Sitting ends when the chair's force reaches 0 (eq. 6). Constraints: eq. 7-11, the ZMP in
+SP_both_opt, Tables 7-12 (see `_build` and `_path_constraints`). The trapezoidal rule is
+second order and cheap, and its knots are exactly what the MCAP file stores.
 """
 
 from __future__ import annotations
