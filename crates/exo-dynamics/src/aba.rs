@@ -38,9 +38,12 @@ pub fn aba<'d>(
         let u_s = data.ia[i] * s;
         let d = s.dot(&u_s);
         // Relative to the inertia's size, so that a near-singular pose (the ZYX Euler chain at
-        // pitch = +-pi/2) fails too; written so that a NaN also fails.
+        // pitch = +-pi/2) fails too; written so that a NaN also fails. IA is symmetric positive
+        // semi-definite, so its largest entry is on its diagonal.
+        let ia = &data.ia[i];
+        let scale = ia[(0, 0)].max(ia[(1, 1)]).max(ia[(2, 2)]).max(ia[(3, 3)]).max(ia[(4, 4)]).max(ia[(5, 5)]);
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
-        if !(d > 1e-12 * data.ia[i].abs().max()) {
+        if !(d > 1e-12 * scale) {
             return Err(DynError::SingularInertia { joint: i });
         }
         let d_inv = 1.0 / d;
