@@ -217,7 +217,7 @@ class ChairToStand:
             if sitting:
                 fz = self.weight * d["_reduced"][5][7, :]
                 # Chair force rate (Table 10; F_chair0 / t_min_sit, in N/s, see README).
-                rate = self.s_rate_limit()
+                rate = self._chair_rate_limit()
                 o.subject_to(o.bounded(-rate * h, fz[1:] - fz[:-1], rate * h))
                 # eq. 6 guard: sitting ends when the chair's vertical force reaches 0 (and so,
                 # by the friction cone, its whole force).
@@ -240,17 +240,9 @@ class ChairToStand:
             previous = d
         o.minimize(cost)
 
-    def s_rate_limit(self) -> float:
+    def _chair_rate_limit(self) -> float:
+        """Table 10: |dF_chair^z/dt| <= F_chair0 / t_min_sit, N/s (F_chair0 = 0.8 m g)."""
         return 0.8 * self.weight / self.s.t_sit[0]
-
-    def _in_box(self, px_times, py_times, scale, box):
-        """px/scale, py/scale inside box = (x_lo, x_hi, y_lo, y_hi), written multiplied by scale."""
-        x_lo, x_hi, y_lo, y_hi = box
-        o = self.opti
-        o.subject_to(px_times >= x_lo * scale)
-        o.subject_to(px_times <= x_hi * scale)
-        o.subject_to(py_times >= y_lo * scale)
-        o.subject_to(py_times <= y_hi * scale)
 
     def _path_constraints(self, q, v, u, z, g, sitting, sp_both, released, no_user_force, final):
         o, s, lim = self.opti, self.s, self.limits["joints"]

@@ -36,19 +36,8 @@ pub fn frame_velocity(
     v: &[f64],
     id: FrameId,
 ) -> Result<Vector6<f64>, DynError> {
-    point_velocity_impl(model, data, q, v, id, &Vector3::zeros())
-}
-
-fn point_velocity_impl(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    v: &[f64],
-    id: FrameId,
-    point: &Vector3<f64>,
-) -> Result<Vector6<f64>, DynError> {
     velocity_products(model, data, q, v)?;
-    let (body, p) = point_world(model, data, id, point)?;
+    let (body, p) = point_world(model, data, id, &Vector3::zeros())?;
     let ov = body_pose(data, body).act_motion(&data.v[body]);
     let lin = ov.linear + ov.angular.cross(&p);
     Ok(Vector6::new(lin.x, lin.y, lin.z, ov.angular.x, ov.angular.y, ov.angular.z))
