@@ -9,8 +9,15 @@
 
 pub use exo_dynamics;
 
+pub mod bezier;
+pub mod outputs;
+
 #[cfg(feature = "std")]
 pub mod motion;
+
+// The QP layer needs std because Clarabel does (see the module docs).
+#[cfg(feature = "std")]
+pub mod qp;
 
 #[cfg(feature = "std")]
 pub use motion::{Motion, MotionError};

@@ -5,3 +5,4 @@
 #![warn(missing_docs)]
 
 pub mod model_summary;
+pub mod plant;

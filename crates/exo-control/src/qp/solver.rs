@@ -1,0 +1,343 @@
+//! [`Qp`]: Clarabel's `DefaultSolver` set up once on a [`QpPattern`], updated in place.
+
+use super::pattern::{Block, CscLayout, QpPattern};
+use super::settings::QpSettings;
+use super::status::{QpError, QpStatus};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSolver, IPSolver, SupportedConeT};
+
+/// The values of one QP, each slice in its pattern's order (see [`QpPattern`]).
+///
+/// Lengths: `p` = `nnz_p`, `q` = `n`, `a_eq` = `nnz_a_eq`, `b_eq` = `m_eq`, `a_in` = `nnz_a_in`,
+/// `b_in` = `m_in`. Every value must be finite (checked); P must be positive semidefinite
+/// (not checked: Clarabel then reports a status, typically `DualInfeasible` or a numerical one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QpData<'a> {
+    /// P's upper-triangle values.
+    pub p: &'a [f64],
+    /// The linear cost q.
+    pub q: &'a [f64],
+    /// A_eq's values.
+    pub a_eq: &'a [f64],
+    /// The equality right-hand side b_eq.
+    pub b_eq: &'a [f64],
+    /// A_in's values.
+    pub a_in: &'a [f64],
+    /// The inequality bound b_in (`A_in x <= b_in`).
+    pub b_in: &'a [f64],
+}
+
+/// A solution: borrowed from the solver until the next update or solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QpSolution<'a> {
+    /// The minimiser x (length n).
+    pub x: &'a [f64],
+    /// Multipliers of the equality rows (length m_eq), with P x + q + A_eq' y_eq + A_in' y_in = 0.
+    pub y_eq: &'a [f64],
+    /// Multipliers of the inequality rows (length m_in, each >= 0).
+    pub y_in: &'a [f64],
+    /// [`QpStatus::Solved`] or [`QpStatus::AlmostSolved`].
+    pub status: QpStatus,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// 1/2 x'Px + q'x at x.
+    pub objective: f64,
+}
+
+/// What the last solve did, whether or not it succeeded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QpInfo {
+    /// How it ended ([`QpStatus::Unsolved`] before the first solve).
+    pub status: QpStatus,
+    /// Interior-point iterations.
+    pub iterations: u32,
+    /// Primal objective at the last iterate (NaN when infeasible).
+    pub objective: f64,
+    /// Primal residual at the last iterate.
+    pub primal_residual: f64,
+    /// Dual residual at the last iterate.
+    pub dual_residual: f64,
+    /// Clarabel's own timing of the solve, seconds.
+    pub solve_time: f64,
+}
+
+/// A QP of fixed sparsity on Clarabel: built once ([`Qp::new`], all allocation), then updated
+/// ([`Qp::update`], `set_*`) and solved ([`Qp::solve`]) every tick without allocating in exo's
+/// code. Clarabel's constraint form is `A x + s = b, s in K` with `A = [A_eq; A_in]` and
+/// `K = {0}^m_eq x R+^m_in` (the zero cone first; Clarabel accepts its cones in any order).
+pub struct Qp {
+    solver: DefaultSolver<f64>,
+    shape: Shape,
+    buf: Buffers,
+    info: QpInfo,
+}
+
+/// Dimensions and the maps from the caller's value order to Clarabel's CSC order.
+#[derive(Debug)]
+struct Shape {
+    n: usize,
+    m_eq: usize,
+    m_in: usize,
+    /// Caller's P order -> CSC position.
+    p_slot: Vec<usize>,
+    /// Caller's A_eq order then A_in order -> CSC position of the stacked A.
+    a_slot: Vec<usize>,
+    nnz_a_eq: usize,
+}
+
+/// The current values in Clarabel's order, handed to `update_P/q/A/b` (unscaled: Clarabel
+/// copies them and re-applies its equilibration).
+#[derive(Debug)]
+struct Buffers {
+    p_csc: Vec<f64>,
+    a_csc: Vec<f64>,
+    q: Vec<f64>,
+    /// The stacked b = [b_eq; b_in].
+    b: Vec<f64>,
+}
+
+impl core::fmt::Debug for Qp {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Qp")
+            .field("n", &self.shape.n)
+            .field("m_eq", &self.shape.m_eq)
+            .field("m_in", &self.shape.m_in)
+            .field("nnz_p", &self.buf.p_csc.len())
+            .field("nnz_a", &self.buf.a_csc.len())
+            .field("info", &self.info)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Qp {
+    /// Builds Clarabel's matrices and solver for `pattern`, with `data` as the first values.
+    ///
+    /// `data` should be representative of the ticks to come (a nominal state, say): Clarabel
+    /// equilibrates (Ruiz-scales) the problem once, here, and reuses that scaling after every
+    /// update. All of the `Qp`'s memory is allocated here.
+    ///
+    /// Errors: [`QpError::NoVariables`], [`QpError::BadPattern`], [`QpError::SizeMismatch`],
+    /// [`QpError::NonFinite`], [`QpError::BadSetting`], [`QpError::Rejected`].
+    pub fn new(pattern: &QpPattern, data: &QpData<'_>, settings: &QpSettings) -> Result<Qp, QpError> {
+        settings.validate()?;
+        let (n, m_eq, m_in) = (pattern.n, pattern.m_eq, pattern.m_in);
+        if n == 0 {
+            return Err(QpError::NoVariables);
+        }
+        let p_layout = CscLayout::stacked(n, &[Block { matrix: "P", offset: 0, rows: n, entries: &pattern.p }])?;
+        let a_layout = CscLayout::stacked(
+            n,
+            &[
+                Block { matrix: "A_eq", offset: 0, rows: m_eq, entries: &pattern.a_eq },
+                Block { matrix: "A_in", offset: m_eq, rows: m_in, entries: &pattern.a_in },
+            ],
+        )?;
+        let shape = Shape { n, m_eq, m_in, p_slot: p_layout.slot, a_slot: a_layout.slot, nnz_a_eq: pattern.a_eq.len() };
+        shape.check(data)?;
+        let mut buf = Buffers {
+            p_csc: vec![0.0; p_layout.rowval.len()],
+            a_csc: vec![0.0; a_layout.rowval.len()],
+            q: vec![0.0; n],
+            b: vec![0.0; m_eq + m_in],
+        };
+        buf.scatter(&shape, data);
+        let p = CscMatrix::new(n, n, p_layout.colptr, p_layout.rowval, buf.p_csc.clone());
+        let a = CscMatrix::new(m_eq + m_in, n, a_layout.colptr, a_layout.rowval, buf.a_csc.clone());
+        let cones = [SupportedConeT::ZeroConeT(m_eq), SupportedConeT::NonnegativeConeT(m_in)];
+        let solver = DefaultSolver::new(&p, &buf.q, &a, &buf.b, &cones, settings.to_clarabel()).map_err(rejected)?;
+        if !solver.is_data_update_allowed() {
+            return Err(QpError::Rejected("clarabel modified the problem structure; in-place updates impossible"));
+        }
+        Ok(Qp { solver, shape, buf, info: QpInfo::unsolved() })
+    }
+
+    /// Replaces every value (each slice in its pattern's order). All six slices are checked
+    /// before anything is written, so on error the previous data stay. Allocation-free.
+    pub fn update(&mut self, data: &QpData<'_>) -> Result<(), QpError> {
+        self.shape.check(data)?;
+        self.buf.scatter(&self.shape, data);
+        self.push_p()?;
+        self.push_q()?;
+        self.push_a()?;
+        self.push_b()
+    }
+
+    /// Replaces P's values (upper triangle, pattern order). Allocation-free.
+    pub fn set_p(&mut self, p: &[f64]) -> Result<(), QpError> {
+        check_values("p", p, self.shape.p_slot.len())?;
+        scatter_into(&mut self.buf.p_csc, &self.shape.p_slot, p);
+        self.push_p()
+    }
+
+    /// Replaces q. Allocation-free.
+    pub fn set_q(&mut self, q: &[f64]) -> Result<(), QpError> {
+        check_values("q", q, self.shape.n)?;
+        self.buf.q.copy_from_slice(q);
+        self.push_q()
+    }
+
+    /// Replaces A_eq's values (pattern order). Allocation-free.
+    pub fn set_a_eq(&mut self, a_eq: &[f64]) -> Result<(), QpError> {
+        let (eq_slot, _) = self.shape.a_slot.split_at(self.shape.nnz_a_eq);
+        check_values("a_eq", a_eq, eq_slot.len())?;
+        scatter_into(&mut self.buf.a_csc, eq_slot, a_eq);
+        self.push_a()
+    }
+
+    /// Replaces A_in's values (pattern order). Allocation-free.
+    pub fn set_a_in(&mut self, a_in: &[f64]) -> Result<(), QpError> {
+        let (_, in_slot) = self.shape.a_slot.split_at(self.shape.nnz_a_eq);
+        check_values("a_in", a_in, in_slot.len())?;
+        scatter_into(&mut self.buf.a_csc, in_slot, a_in);
+        self.push_a()
+    }
+
+    /// Replaces b_eq. Allocation-free.
+    pub fn set_b_eq(&mut self, b_eq: &[f64]) -> Result<(), QpError> {
+        check_values("b_eq", b_eq, self.shape.m_eq)?;
+        self.buf.b[..self.shape.m_eq].copy_from_slice(b_eq);
+        self.push_b()
+    }
+
+    /// Replaces b_in. Allocation-free.
+    pub fn set_b_in(&mut self, b_in: &[f64]) -> Result<(), QpError> {
+        check_values("b_in", b_in, self.shape.m_in)?;
+        self.buf.b[self.shape.m_eq..].copy_from_slice(b_in);
+        self.push_b()
+    }
+
+    /// Solves the QP on the current data (Clarabel starts afresh each time; there is no warm
+    /// start). A usable x ([`QpStatus::Solved`] or [`QpStatus::AlmostSolved`], and finite) is
+    /// returned; any other outcome is [`QpError::NotSolved`] with the status, and
+    /// [`Qp::info`] still describes it. Allocates nothing of exo's own (Clarabel's `solve`
+    /// makes one allocation; see the module docs).
+    pub fn solve(&mut self) -> Result<QpSolution<'_>, QpError> {
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        let mut status = QpStatus::from(sol.status);
+        if status.is_usable() && !sol.x.iter().all(|v| v.is_finite()) {
+            status = QpStatus::NumericalError;
+        }
+        self.info = QpInfo {
+            status,
+            iterations: sol.iterations,
+            objective: sol.obj_val,
+            primal_residual: sol.r_prim,
+            dual_residual: sol.r_dual,
+            solve_time: sol.solve_time,
+        };
+        if !status.is_usable() {
+            return Err(QpError::NotSolved { status, iterations: sol.iterations });
+        }
+        let (y_eq, y_in) = sol.z.split_at(self.shape.m_eq);
+        Ok(QpSolution { x: &sol.x, y_eq, y_in, status, iterations: sol.iterations, objective: sol.obj_val })
+    }
+
+    /// What the last solve did.
+    pub fn info(&self) -> QpInfo {
+        self.info
+    }
+
+    /// Number of variables.
+    pub fn n(&self) -> usize {
+        self.shape.n
+    }
+
+    /// Number of equality rows.
+    pub fn m_eq(&self) -> usize {
+        self.shape.m_eq
+    }
+
+    /// Number of inequality rows.
+    pub fn m_in(&self) -> usize {
+        self.shape.m_in
+    }
+
+    // NOTE: Clarabel takes an empty update as "no change", which is also right for an empty
+    // pattern (no P entries, say).
+    fn push_p(&mut self) -> Result<(), QpError> {
+        self.solver.update_P(&self.buf.p_csc).map_err(update_rejected)
+    }
+    fn push_q(&mut self) -> Result<(), QpError> {
+        self.solver.update_q(&self.buf.q).map_err(update_rejected)
+    }
+    fn push_a(&mut self) -> Result<(), QpError> {
+        self.solver.update_A(&self.buf.a_csc).map_err(update_rejected)
+    }
+    fn push_b(&mut self) -> Result<(), QpError> {
+        self.solver.update_b(&self.buf.b).map_err(update_rejected)
+    }
+}
+
+impl Shape {
+    /// Checks every slice of `data` against the pattern's lengths and for finiteness.
+    fn check(&self, data: &QpData<'_>) -> Result<(), QpError> {
+        check_values("p", data.p, self.p_slot.len())?;
+        check_values("q", data.q, self.n)?;
+        check_values("a_eq", data.a_eq, self.nnz_a_eq)?;
+        check_values("b_eq", data.b_eq, self.m_eq)?;
+        check_values("a_in", data.a_in, self.a_slot.len() - self.nnz_a_eq)?;
+        check_values("b_in", data.b_in, self.m_in)
+    }
+}
+
+impl Buffers {
+    /// Writes checked `data` into Clarabel's order.
+    fn scatter(&mut self, shape: &Shape, data: &QpData<'_>) {
+        scatter_into(&mut self.p_csc, &shape.p_slot, data.p);
+        let (eq_slot, in_slot) = shape.a_slot.split_at(shape.nnz_a_eq);
+        scatter_into(&mut self.a_csc, eq_slot, data.a_eq);
+        scatter_into(&mut self.a_csc, in_slot, data.a_in);
+        self.q.copy_from_slice(data.q);
+        self.b[..shape.m_eq].copy_from_slice(data.b_eq);
+        self.b[shape.m_eq..].copy_from_slice(data.b_in);
+    }
+}
+
+impl QpInfo {
+    fn unsolved() -> Self {
+        QpInfo {
+            status: QpStatus::Unsolved,
+            iterations: 0,
+            objective: f64::NAN,
+            primal_residual: f64::NAN,
+            dual_residual: f64::NAN,
+            solve_time: 0.0,
+        }
+    }
+}
+
+/// Length and finiteness of one value slice.
+fn check_values(arg: &'static str, values: &[f64], expected: usize) -> Result<(), QpError> {
+    if values.len() != expected {
+        return Err(QpError::SizeMismatch { arg, expected, got: values.len() });
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(QpError::NonFinite { arg, index, value: values[index] }),
+        None => Ok(()),
+    }
+}
+
+fn scatter_into(csc: &mut [f64], slot: &[usize], values: &[f64]) {
+    for (&s, &v) in slot.iter().zip(values) {
+        csc[s] = v;
+    }
+}
+
+fn rejected(e: clarabel::solver::SolverError) -> QpError {
+    match e {
+        clarabel::solver::SolverError::BadInputData(what) => QpError::Rejected(what),
+        clarabel::solver::SolverError::SettingsError(_) => QpError::Rejected("settings"),
+        _ => QpError::Rejected("setup"),
+    }
+}
+
+fn update_rejected(e: clarabel::solver::DataUpdateError) -> QpError {
+    match e {
+        clarabel::solver::DataUpdateError::PresolveIsActive => QpError::Rejected("update refused: presolve active"),
+        clarabel::solver::DataUpdateError::DroppedStructuralZeros => {
+            QpError::Rejected("update refused: structural zeros dropped")
+        }
+        _ => QpError::Rejected("update refused: data format"),
+    }
+}

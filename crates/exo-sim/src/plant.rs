@@ -1,0 +1,597 @@
+//! The plant: the exo-system's constrained rigid-body dynamics (Mungai & Grizzle 2021,
+//! eq. 1-2) with the hybrid switch from sitting to standing (eq. 6), simulated with the
+//! plant's own [`Model`] (which may differ from the controller's).
+//!
+//! - State: `q` (18: x, y, z, yaw, pitch, roll, then the 12 joints of
+//!   [`exo_dynamics::EXO_JOINT_ORDER`]), `v = qdot` (same coordinates), time `t`, and the
+//!   active [`ContactSet`] with its [`Anchors`].
+//! - Inputs, held over a tick: joint torques `u` (12, N m, B = [0; I12]), the user force
+//!   `zeta` (3, N, torso frame, applied at `torso_top`: generalised force J_ext^T R zeta) and
+//!   optional extra joint torques (12, N m: perturbations such as knee spasticity).
+//! - Dynamics: the KKT system of the active contacts, solved by the Schur complement with a
+//!   tree-sparse L^T L factorisation of D and a Cholesky factorisation of J D^-1 J^T
+//!   (`kkt` and `factor` modules); the wrenches equal a dense LU solve of the KKT matrix to
+//!   ~1e-13 relative (tests/plant_contacts.rs).
+//! - Drift: Baumgarte stabilisation of the anchored contacts' position and orientation
+//!   errors, `phi'' + 2 omega phi' + omega^2 phi = 0` with omega = 0.05 / h (200 rad/s at the
+//!   default 0.25 ms substep). Chosen over a projection because it costs nothing beyond the
+//!   terms the KKT solve already has and keeps the integrator a plain RK4 (a projection after
+//!   each step changes the state outside the ODE and needs its own Newton iteration on the
+//!   contact positions); with omega h = 0.05 it is resolved by the step (20 substeps per
+//!   time constant) and deep inside RK4's stability interval. RK4 keeps the contact
+//!   acceleration at 0 at every stage, so the drift it absorbs is the O(h^5) local error:
+//!   below 2e-7 m through a 1 s zero-torque collapse, ~1e-15 m holding a posture.
+//!   A velocity that moves the contacts (after `set_state`) is removed with
+//!   [`Plant::project_velocity`] (a plastic impact).
+//! - Integrator: classical fixed-step RK4 on (q, v), `substeps` per tick of `dt` (default
+//!   4 x 0.25 ms per 1 ms tick), inputs held across them. Why RK4: between events the ODE is
+//!   smooth and not stiff (the contacts are constraints, not springs), so an explicit order-4
+//!   method is the cheapest that meets the issue's order >= 4: 4 KKT evaluations a substep,
+//!   no Jacobian of the dynamics as an implicit method needs. It is self-starting (no history
+//!   to rebuild after a lift-off, unlike a multistep method) and its error is far below what
+//!   the metrics resolve: relative energy error 3e-13 over 2 s at 0.25 ms, 8e-11 at 1 ms,
+//!   falling 16x per halving (tests/plant_energy.rs).
+//! - Guard (eq. 6): while sitting, a chair vertical force reaching 0 inside a substep is
+//!   located in time (the `guard` module: Illinois regula falsi on the substep fraction, to
+//!   `event_time_tolerance`, default 1e-8 s) and the plant switches to standing there,
+//!   keeping the feet's anchors; the rest of the substep runs standing. Reported as a
+//!   [`LiftOff`] in the [`StepReport`]. The sign is sampled at substep ends, so a force
+//!   that dips below 0 and comes back within one substep (0.25 ms) goes unseen. A force
+//!   already <= 0 at a tick's start (the new inputs unload the chair at once) lifts off at
+//!   that instant.
+//! - Violations: a foot's Fz < 0, friction-cone and torsion excesses, recorded, never acted
+//!   on ([`Violations`]).
+//! - Sensors: [`Plant::sensors`].
+//!
+//! [`Plant::step`] allocates nothing: every buffer is sized at construction (fixed-size
+//! arrays and the dynamics [`exo_dynamics::Data`]). Bad input is a
+//! [`PlantError`], never a panic, and leaves the state as it was.
+//!
+//! # Examples
+//! ```
+//! use exo_sim::plant::{ContactSet, Inputs, Plant, PlantSettings};
+//! let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/urdf/exo_nominal.urdf");
+//! let mut plant = Plant::from_urdf(urdf, PlantSettings::default()).unwrap();
+//! // Upright, soles flat on z = 0, at rest; both feet held where they are.
+//! let mut data = exo_dynamics::Data::new(plant.model());
+//! let q = exo_sim::model_summary::standing_configuration(plant.model(), &mut data).unwrap();
+//! plant.set_state(&q, &[0.0; 18], 0.0).unwrap();
+//! plant.set_contacts(ContactSet::Standing).unwrap();
+//! // One 1 ms controller tick with zero torques and no user force.
+//! let report = plant.step(&Inputs::new(&[0.0; 12], &[0.0; 3])).unwrap();
+//! assert_eq!(report.contacts, ContactSet::Standing);
+//! let sensors = plant.sensors().unwrap();
+//! let load: f64 = sensors.feet.right.iter().chain(&sensors.feet.left).sum();
+//! assert!(load > 0.0); // the ground carries the exo-system
+//! ```
+
+mod contacts;
+mod error;
+mod factor;
+mod gravity;
+mod guard;
+mod kkt;
+mod sensors;
+mod settings;
+mod violations;
+
+pub use contacts::{Anchors, ContactSet, Drift, Wrenches, GAMMA_LEN};
+pub use error::{BuildError, PlantError};
+pub use gravity::with_gravity;
+pub use guard::LiftOff;
+pub use sensors::{FootSensors, Imu, Sensors, CORNERS};
+pub use settings::{Friction, PlantSettings, MAX_BAUMGARTE_OMEGA_H};
+pub use violations::Violations;
+
+use std::path::Path;
+
+use exo_dynamics::urdf::Base;
+use exo_dynamics::{frame_placement, frame_velocity, Data, DynError, FrameId, Model, EXO_JOINT_ORDER};
+use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+
+use contacts::{foot_error, ContactFrames};
+use kkt::{HeldInputs, Kkt, Vec18, VecGamma, NU, NV};
+use sensors::SoleSensors;
+
+/// Number of generalised coordinates of the plant.
+pub const NQ: usize = NV;
+/// Number of actuated joints (length of `u`).
+pub const NJ: usize = NU;
+
+/// The inputs of one tick, held (zero-order hold) across its substeps.
+#[derive(Debug, Clone, Copy)]
+pub struct Inputs<'a> {
+    /// Joint torques, N m (12, [`EXO_JOINT_ORDER`] from index 6).
+    pub u: &'a [f64],
+    /// The user force in the torso body frame, N (3), applied at `torso_top`.
+    pub zeta: &'a [f64],
+    /// Extra joint torques added to `u`, N m (12): perturbations such as spasticity.
+    pub joint_torque: Option<&'a [f64]>,
+}
+
+impl<'a> Inputs<'a> {
+    /// Torques `u` and user force `zeta`, no extra joint torque.
+    pub fn new(u: &'a [f64], zeta: &'a [f64]) -> Self {
+        Self { u, zeta, joint_torque: None }
+    }
+
+    /// These inputs with extra joint torques.
+    pub fn with_joint_torque(self, joint_torque: &'a [f64]) -> Self {
+        Self { joint_torque: Some(joint_torque), ..self }
+    }
+
+    fn held(&self) -> Result<HeldInputs, PlantError> {
+        let mut h = HeldInputs::ZERO;
+        copy_checked("u", self.u, &mut h.u)?;
+        copy_checked("zeta", self.zeta, &mut h.zeta)?;
+        if let Some(x) = self.joint_torque {
+            copy_checked("joint_torque", x, &mut h.joint_torque)?;
+        }
+        Ok(h)
+    }
+}
+
+/// The constrained dynamics at one state for one set of inputs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// The accelerations qddot, in `q` order.
+    pub qdd: [f64; NQ],
+    /// The contact wrenches Gamma.
+    pub wrenches: Wrenches,
+}
+
+/// What happened during one [`Plant::step`] (or [`Plant::advance`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// The time at the end, s.
+    pub t: f64,
+    /// The contact set at the end.
+    pub contacts: ContactSet,
+    /// The chair lift-off, if it happened during this step.
+    pub lift_off: Option<LiftOff>,
+    /// The violations of this step's samples.
+    pub violations: Violations,
+}
+
+/// A point of the trajectory: positions and velocities.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    q: Vec18,
+    v: Vec18,
+}
+
+/// The simulated exo-system (module docs).
+#[derive(Debug, Clone)]
+pub struct Plant {
+    model: Model,
+    settings: PlantSettings,
+    omega: f64,
+    kkt: Kkt,
+    frames: ContactFrames,
+    imu: FrameId,
+    /// Right, left.
+    soles: [SoleSensors; 2],
+    state: State,
+    t: f64,
+    contacts: ContactSet,
+    anchors: Anchors,
+    guard: bool,
+    /// Whether `kkt` holds the factorisation at (state, contacts).
+    prepared: bool,
+    /// The inputs last applied.
+    inputs: HeldInputs,
+    /// The evaluation at the current state with `inputs`, once known.
+    last: Option<Evaluation>,
+    violations: Violations,
+}
+
+impl Plant {
+    /// A plant of the floating-base model in the URDF at `path`.
+    pub fn from_urdf(path: impl AsRef<Path>, settings: PlantSettings) -> Result<Self, BuildError> {
+        Self::new(Model::from_urdf_file(path, Base::Floating)?, settings)
+    }
+
+    /// A plant of `model` (with the exo-system's coordinates and frames). Its state starts at
+    /// q = 0, v = 0, t = 0 with no contact: set it with [`Plant::set_state`] and
+    /// [`Plant::set_contacts`].
+    pub fn new(model: Model, settings: PlantSettings) -> Result<Self, BuildError> {
+        settings.validate()?;
+        let model = match settings.gravity {
+            Some(g) => with_gravity(&model, Vector3::from(g))?,
+            None => model,
+        };
+        model.check_joint_order(&EXO_JOINT_ORDER)?;
+        let frames = ContactFrames::new(&model)?;
+        let imu = contacts::frame(&model, "imu")?;
+        let soles = [SoleSensors::new(&model, "r")?, SoleSensors::new(&model, "l")?];
+        let kkt = Kkt::new(&model, frames);
+        let identity = exo_dynamics::Se3::IDENTITY;
+        let mut plant = Self {
+            model,
+            settings,
+            omega: settings.omega(),
+            kkt,
+            frames,
+            imu,
+            soles,
+            state: State { q: Vec18::zeros(), v: Vec18::zeros() },
+            t: 0.0,
+            contacts: ContactSet::None,
+            anchors: Anchors { right_foot: identity, left_foot: identity, chair: Vector3::zeros() },
+            guard: settings.chair_guard,
+            prepared: false,
+            inputs: HeldInputs::ZERO,
+            last: None,
+            violations: Violations::default(),
+        };
+        plant.anchors = anchors_at(&plant.model, &mut plant.kkt.data, frames, &Vec18::zeros())?;
+        Ok(plant)
+    }
+
+    /// The plant's model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The settings it was built with.
+    pub fn settings(&self) -> &PlantSettings {
+        &self.settings
+    }
+
+    /// The Baumgarte natural frequency in use, rad/s.
+    pub fn baumgarte_omega(&self) -> f64 {
+        self.omega
+    }
+
+    /// Positions q (18).
+    pub fn q(&self) -> &[f64] {
+        self.state.q.as_slice()
+    }
+
+    /// Velocities v = qdot (18).
+    pub fn v(&self) -> &[f64] {
+        self.state.v.as_slice()
+    }
+
+    /// Simulated time, s.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// The active contacts.
+    pub fn contacts(&self) -> ContactSet {
+        self.contacts
+    }
+
+    /// Where the contacts are held.
+    pub fn anchors(&self) -> &Anchors {
+        &self.anchors
+    }
+
+    /// The violations recorded since construction or [`Plant::reset_violations`].
+    pub fn violations(&self) -> &Violations {
+        &self.violations
+    }
+
+    /// Clears the recorded violations.
+    pub fn reset_violations(&mut self) {
+        self.violations = Violations::default();
+    }
+
+    /// Turns the chair guard on or off (off: the plant stays sitting whatever the chair force,
+    /// for analysis).
+    pub fn set_chair_guard(&mut self, on: bool) {
+        self.guard = on;
+    }
+
+    /// The evaluation at the current state with the inputs last applied, if one was made
+    /// (by [`Plant::step`], [`Plant::advance`] or [`Plant::evaluate`]) since the state or
+    /// the contacts were last set.
+    pub fn last_evaluation(&self) -> Option<&Evaluation> {
+        self.last.as_ref()
+    }
+
+    /// Sets the state and re-anchors the active contacts where their frames now are.
+    pub fn set_state(&mut self, q: &[f64], v: &[f64], t: f64) -> Result<(), PlantError> {
+        let mut s = State { q: Vec18::zeros(), v: Vec18::zeros() };
+        copy_checked("q", q, s.q.as_mut_slice())?;
+        copy_checked("v", v, s.v.as_mut_slice())?;
+        if !t.is_finite() {
+            return Err(PlantError::Argument { arg: "t", value: t, rule: "must be finite" });
+        }
+        self.anchors = anchors_at(&self.model, &mut self.kkt.data, self.frames, &s.q)?;
+        self.state = s;
+        self.t = t;
+        self.prepared = false;
+        self.last = None;
+        Ok(())
+    }
+
+    /// Activates `contacts`, anchored where their frames are now (feet flat where they are,
+    /// the chair point where it is).
+    pub fn set_contacts(&mut self, contacts: ContactSet) -> Result<(), PlantError> {
+        self.anchors = anchors_at(&self.model, &mut self.kkt.data, self.frames, &self.state.q)?;
+        self.contacts = contacts;
+        self.prepared = false;
+        self.last = None;
+        Ok(())
+    }
+
+    /// Makes the velocity consistent with the active contacts (`J v = 0`) by a plastic
+    /// impact: `v+ = v - D^-1 J^T (J D^-1 J^T)^-1 J v`, the velocity change of an impulse
+    /// through the contacts that leaves them at rest (the kinetic-energy-minimising
+    /// projection). Use it after [`Plant::set_state`] or [`Plant::set_contacts`] with a
+    /// velocity that moves a contact; otherwise the Baumgarte term pulls the contact back
+    /// over a few 1/omega and it drifts meanwhile.
+    pub fn project_velocity(&mut self) -> Result<(), PlantError> {
+        let s = self.state;
+        self.prepare(&s, self.contacts, self.t)?;
+        let v = self.kkt.project(&s.v);
+        self.prepared = false;
+        self.state.v = v;
+        self.last = None;
+        Ok(())
+    }
+
+    /// The constrained dynamics (qddot and Gamma) at the current state for `inputs`, without
+    /// stepping. The inputs become the ones the sensors read under.
+    pub fn evaluate(&mut self, inputs: &Inputs<'_>) -> Result<Evaluation, PlantError> {
+        let held = inputs.held()?;
+        self.evaluate_held(&held)
+    }
+
+    /// One controller tick: `settings.substeps` RK4 substeps covering `settings.dt`, inputs
+    /// held. Allocation-free.
+    pub fn step(&mut self, inputs: &Inputs<'_>) -> Result<StepReport, PlantError> {
+        let held = inputs.held()?;
+        self.run(&held, self.settings.substeps as u64, self.settings.substep())
+    }
+
+    /// Advances by `duration` with the inputs held, in equal RK4 substeps no longer than the
+    /// settings' substep.
+    pub fn advance(&mut self, inputs: &Inputs<'_>, duration: f64) -> Result<StepReport, PlantError> {
+        let held = inputs.held()?;
+        let h = self.settings.substep();
+        let n = (duration / h * (1.0 - 1e-12)).ceil().max(1.0);
+        if !(duration.is_finite() && duration > 0.0 && n <= 1e12) {
+            return Err(PlantError::Argument {
+                arg: "duration",
+                value: duration,
+                rule: "must be positive, finite and at most 1e12 substeps",
+            });
+        }
+        self.run(&held, n as u64, duration / n)
+    }
+
+    /// The current distance of the active contacts from their anchors.
+    pub fn constraint_drift(&mut self) -> Result<Drift, PlantError> {
+        let qs = self.state.q.as_slice();
+        let (model, data, f) = (&self.model, &mut self.kkt.data, self.frames);
+        let mut d = Drift::default();
+        if self.contacts.feet() {
+            for (id, anchor) in [(f.right_sole, &self.anchors.right_foot), (f.left_sole, &self.anchors.left_foot)] {
+                let e = foot_error(anchor, &frame_placement(model, data, qs, id)?);
+                d.position_m = d.position_m.max(Vector3::new(e[0], e[1], e[2]).norm());
+                d.orientation_rad = d.orientation_rad.max(Vector3::new(e[3], e[4], e[5]).norm());
+            }
+        }
+        if self.contacts.chair() {
+            let p = frame_placement(model, data, qs, f.sitting_point)?.translation;
+            d.position_m = d.position_m.max((p - self.anchors.chair).norm());
+        }
+        Ok(d)
+    }
+
+    /// The sensors at the current state. The force sensors and the seat read the contact
+    /// wrenches under the inputs last applied (zero before any), i.e. after a step, the
+    /// wrenches at its end.
+    pub fn sensors(&mut self) -> Result<Sensors, PlantError> {
+        let eval = match self.last {
+            Some(e) => e,
+            None => {
+                let held = self.inputs;
+                self.evaluate_held(&held)?
+            }
+        };
+        let (qs, vs) = (self.state.q.as_slice(), self.state.v.as_slice());
+        let (model, data) = (&self.model, &mut self.kkt.data);
+        let imu_pose = frame_placement(model, data, qs, self.imu)?;
+        let vel = frame_velocity(model, data, qs, vs, self.imu)?;
+        let r = imu_pose.rotation;
+        let w = r.transpose() * Vector3::new(vel[3], vel[4], vel[5]);
+        let rot = Rotation3::from_matrix_unchecked(r);
+        let (roll, pitch, yaw) = rot.euler_angles();
+        let quat = UnitQuaternion::from_rotation_matrix(&rot);
+        let mut feet = [[0.0; 4]; 2];
+        for (k, wrench) in [eval.wrenches.right_foot(), eval.wrenches.left_foot()].into_iter().enumerate() {
+            let rs = frame_placement(model, data, qs, self.soles[k].sole)?.rotation.transpose();
+            let f = rs * Vector3::new(wrench[0], wrench[1], wrench[2]);
+            let m = rs * Vector3::new(wrench[3], wrench[4], wrench[5]);
+            feet[k] = self.soles[k].distribute(&Vector3::new(f.z, m.x, m.y));
+        }
+        let mut joint_positions = [0.0; NJ];
+        let mut joint_velocities = [0.0; NJ];
+        joint_positions.copy_from_slice(&qs[6..]);
+        joint_velocities.copy_from_slice(&vs[6..]);
+        Ok(Sensors {
+            t: self.t,
+            joint_positions,
+            joint_velocities,
+            imu: Imu {
+                roll_pitch_yaw: [roll, pitch, yaw],
+                quaternion: [quat.w, quat.i, quat.j, quat.k],
+                angular_velocity: [w.x, w.y, w.z],
+            },
+            feet: FootSensors { right: feet[0], left: feet[1] },
+            seat_force: self.contacts.chair().then(|| eval.wrenches.chair_fz()),
+        })
+    }
+
+    fn evaluate_held(&mut self, held: &HeldInputs) -> Result<Evaluation, PlantError> {
+        if !self.prepared {
+            let s = self.state;
+            self.prepare(&s, self.contacts, self.t)?;
+            self.prepared = true;
+        }
+        let (qdd, gamma) = self.kkt.solve(held);
+        check_finite(&qdd, &gamma, self.t)?;
+        let e = evaluation(&qdd, &gamma, self.contacts);
+        self.inputs = *held;
+        self.last = Some(e);
+        Ok(e)
+    }
+
+    /// `n` RK4 substeps of `h` from the current state with `inputs` held; commits only on
+    /// success.
+    fn run(&mut self, inputs: &HeldInputs, n: u64, h: f64) -> Result<StepReport, PlantError> {
+        let t0 = self.t;
+        let friction = self.settings.friction;
+        let s_tol = self.settings.event_time_tolerance / h;
+        let mut st = self.state;
+        let mut contacts = self.contacts;
+        let mut t = t0;
+        let mut lift_off = None;
+        let mut viol = Violations::default();
+
+        // k1 of the first substep: the factorisation at the current state may be cached (it
+        // does not depend on the inputs); the solve is redone for the new inputs.
+        if !self.prepared {
+            self.prepare(&st, contacts, t)?;
+        }
+        self.prepared = false;
+        let (mut a, mut g) = self.kkt.solve(inputs);
+        check_finite(&a, &g, t)?;
+        viol.check(&wrenches(&g, contacts), &friction);
+
+        for i in 0..n {
+            let sitting_guard = self.guard && contacts.chair();
+            if sitting_guard && g[14] <= 0.0 {
+                // Lift-off at the substep's start (the inputs just changed).
+                lift_off = Some(LiftOff { time: t, bracket: [t, t], chair_fz: g[14], trials: 0 });
+                contacts = ContactSet::Standing;
+                self.prepare(&st, contacts, t)?;
+                (a, g) = self.kkt.solve(inputs);
+                viol.check(&wrenches(&g, contacts), &friction);
+            }
+            let t_end = t0 + (i + 1) as f64 * h;
+            let mut end = self.rk4(&st, &a, h, contacts, inputs, t)?;
+            self.prepare(&end, contacts, t_end)?;
+            let (mut a_end, mut g_end) = self.kkt.solve(inputs);
+            if self.guard && contacts.chair() && g_end[14] <= 0.0 && g_end[14].is_finite() {
+                let (start, a0, ts) = (st, a, t);
+                let c = guard::locate(g[14], g_end[14], end, s_tol, |s| {
+                    let y = self.rk4(&start, &a0, s * h, ContactSet::Sitting, inputs, ts)?;
+                    self.prepare(&y, ContactSet::Sitting, ts + s * h)?;
+                    Ok((self.kkt.solve(inputs).1[14], y))
+                })?;
+                let te = t + c.s_hi * h;
+                lift_off =
+                    Some(LiftOff { time: te, bracket: [t + c.s_lo * h, te], chair_fz: c.g_hi, trials: c.trials });
+                contacts = ContactSet::Standing;
+                self.prepare(&c.state_hi, contacts, te)?;
+                let (ae, ge) = self.kkt.solve(inputs);
+                viol.check(&wrenches(&ge, contacts), &friction);
+                let rest = (1.0 - c.s_hi) * h;
+                end = if rest > 0.0 { self.rk4(&c.state_hi, &ae, rest, contacts, inputs, te)? } else { c.state_hi };
+                self.prepare(&end, contacts, t_end)?;
+                (a_end, g_end) = self.kkt.solve(inputs);
+            }
+            check_finite(&a_end, &g_end, t_end)?;
+            viol.check(&wrenches(&g_end, contacts), &friction);
+            st = end;
+            t = t_end;
+            a = a_end;
+            g = g_end;
+        }
+
+        self.state = st;
+        self.t = t;
+        self.contacts = contacts;
+        self.prepared = true;
+        self.inputs = *inputs;
+        self.last = Some(evaluation(&a, &g, contacts));
+        self.violations.merge(&viol);
+        Ok(StepReport { t, contacts, lift_off, violations: viol })
+    }
+
+    /// One classical RK4 step of `h` from `y0`, whose acceleration `a0` is known.
+    fn rk4(
+        &mut self,
+        y0: &State,
+        a0: &Vec18,
+        h: f64,
+        contacts: ContactSet,
+        inputs: &HeldInputs,
+        t: f64,
+    ) -> Result<State, PlantError> {
+        let hh = 0.5 * h;
+        let s2 = State { q: y0.q + y0.v * hh, v: y0.v + a0 * hh };
+        let a2 = self.acceleration(&s2, contacts, inputs, t + hh)?;
+        let s3 = State { q: y0.q + s2.v * hh, v: y0.v + a2 * hh };
+        let a3 = self.acceleration(&s3, contacts, inputs, t + hh)?;
+        let s4 = State { q: y0.q + s3.v * h, v: y0.v + a3 * h };
+        let a4 = self.acceleration(&s4, contacts, inputs, t + h)?;
+        let w = h / 6.0;
+        Ok(State { q: y0.q + (y0.v + (s2.v + s3.v) * 2.0 + s4.v) * w, v: y0.v + (a0 + (a2 + a3) * 2.0 + a4) * w })
+    }
+
+    fn acceleration(
+        &mut self,
+        s: &State,
+        contacts: ContactSet,
+        inputs: &HeldInputs,
+        t: f64,
+    ) -> Result<Vec18, PlantError> {
+        self.prepare(s, contacts, t)?;
+        Ok(self.kkt.solve(inputs).0)
+    }
+
+    fn prepare(&mut self, s: &State, contacts: ContactSet, t: f64) -> Result<(), PlantError> {
+        if !(s.q.iter().all(|x| x.is_finite()) && s.v.iter().all(|x| x.is_finite())) {
+            return Err(PlantError::Diverged { t });
+        }
+        self.kkt.prepare(&self.model, &s.q, &s.v, contacts, &self.anchors, self.omega, t)
+    }
+}
+
+/// The contact frames' placements at `q`.
+fn anchors_at(model: &Model, data: &mut Data, f: ContactFrames, q: &Vec18) -> Result<Anchors, DynError> {
+    let qs = q.as_slice();
+    Ok(Anchors {
+        right_foot: frame_placement(model, data, qs, f.right_sole)?,
+        left_foot: frame_placement(model, data, qs, f.left_sole)?,
+        chair: frame_placement(model, data, qs, f.sitting_point)?.translation,
+    })
+}
+
+fn wrenches(g: &VecGamma, contacts: ContactSet) -> Wrenches {
+    let mut gamma = [0.0; GAMMA_LEN];
+    gamma.copy_from_slice(g.as_slice());
+    Wrenches { gamma, contacts }
+}
+
+fn evaluation(a: &Vec18, g: &VecGamma, contacts: ContactSet) -> Evaluation {
+    let mut qdd = [0.0; NQ];
+    qdd.copy_from_slice(a.as_slice());
+    Evaluation { qdd, wrenches: wrenches(g, contacts) }
+}
+
+fn check_finite(a: &Vec18, g: &VecGamma, t: f64) -> Result<(), PlantError> {
+    if a.iter().chain(g.iter()).all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(PlantError::Diverged { t })
+    }
+}
+
+/// Copies `src` into `dst` after checking its length and that it is finite.
+fn copy_checked(arg: &'static str, src: &[f64], dst: &mut [f64]) -> Result<(), PlantError> {
+    if src.len() != dst.len() {
+        return Err(PlantError::Length { arg, expected: dst.len(), got: src.len() });
+    }
+    if let Some(index) = src.iter().position(|x| !x.is_finite()) {
+        return Err(PlantError::NonFinite { arg, index });
+    }
+    dst.copy_from_slice(src);
+    Ok(())
+}

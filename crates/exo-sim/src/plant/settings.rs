@@ -1,0 +1,112 @@
+//! The plant's settings: step sizes, drift stabilisation, guard and friction parameters.
+
+use super::error::BuildError;
+
+/// Friction parameters of the violation checks (eq. 9-11).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Friction {
+    /// Foot-ground friction coefficient mu (the paper's assumption: 0.9).
+    pub mu_feet: f64,
+    /// Seat friction coefficient mu (the paper's assumption: 0.5).
+    pub mu_chair: f64,
+    /// Torsional coefficient gamma of the feet, m: |Mz| <= gamma Fz. The paper's "100" bounds
+    /// nothing (DESIGN.md); 0.03 m is a few centimetres of a foot's contact patch.
+    pub gamma_feet: f64,
+}
+
+impl Default for Friction {
+    fn default() -> Self {
+        Self { mu_feet: 0.9, mu_chair: 0.5, gamma_feet: 0.03 }
+    }
+}
+
+/// How the plant integrates and checks.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantSettings {
+    /// The time one [`super::Plant::step`] advances (the controller tick), s. Default 1e-3.
+    pub dt: f64,
+    /// RK4 substeps per tick; the inputs are held (zero-order hold) across them. Default 4
+    /// (0.25 ms each).
+    pub substeps: usize,
+    /// Natural frequency omega of the Baumgarte stabilisation, rad/s. `None` (the default)
+    /// ties it to the substep h: omega = 0.05 / h (200 rad/s at 0.25 ms).
+    pub baumgarte_omega: Option<f64>,
+    /// Replaces the model's gravity (world frame, m/s^2), e.g. `[0.0; 3]` for the
+    /// energy-conservation checks. `None` (the default) keeps the model's.
+    pub gravity: Option<[f64; 3]>,
+    /// Whether the chair guard (eq. 6) is on: while sitting, when the chair's vertical force
+    /// reaches 0 the lift-off is located in time and the plant switches to standing. Default on.
+    pub chair_guard: bool,
+    /// Time tolerance of the lift-off location, s: the crossing is bracketed to this width.
+    /// Default 1e-8.
+    pub event_time_tolerance: f64,
+    /// Friction parameters of the violation checks.
+    pub friction: Friction,
+}
+
+impl Default for PlantSettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            substeps: 4,
+            baumgarte_omega: None,
+            gravity: None,
+            chair_guard: true,
+            event_time_tolerance: 1e-8,
+            friction: Friction::default(),
+        }
+    }
+}
+
+/// The largest omega h allowed: the stabilisation's double eigenvalue -omega must stay well
+/// inside RK4's stability interval (-2.78, 0) and be resolved by the step.
+pub const MAX_BAUMGARTE_OMEGA_H: f64 = 0.5;
+
+impl PlantSettings {
+    /// The RK4 substep, s.
+    pub fn substep(&self) -> f64 {
+        self.dt / self.substeps as f64
+    }
+
+    /// The Baumgarte natural frequency in use, rad/s.
+    pub fn omega(&self) -> f64 {
+        self.baumgarte_omega.unwrap_or(0.05 / self.substep())
+    }
+
+    /// Checks every setting's range.
+    pub fn validate(&self) -> Result<(), BuildError> {
+        let bad = |name, value, rule| Err(BuildError::Setting { name, value, rule });
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("dt", self.dt, "must be finite and positive");
+        }
+        if self.substeps == 0 || self.substeps > 1_000_000 {
+            return bad("substeps", self.substeps as f64, "must be between 1 and 1e6");
+        }
+        let omega = self.omega();
+        if !(omega.is_finite() && omega >= 0.0) {
+            return bad("baumgarte_omega", omega, "must be finite and non-negative");
+        }
+        if omega * self.substep() > MAX_BAUMGARTE_OMEGA_H {
+            return bad(
+                "baumgarte_omega",
+                omega,
+                "omega * substep must be <= 0.5 for a stable, resolved stabilisation",
+            );
+        }
+        if let Some(g) = self.gravity {
+            if let Some(&x) = g.iter().find(|x| !x.is_finite()) {
+                return bad("gravity", x, "must be finite");
+            }
+        }
+        if !(self.event_time_tolerance.is_finite() && self.event_time_tolerance > 0.0) {
+            return bad("event_time_tolerance", self.event_time_tolerance, "must be finite and positive");
+        }
+        let f = &self.friction;
+        for (name, value) in [("mu_feet", f.mu_feet), ("mu_chair", f.mu_chair), ("gamma_feet", f.gamma_feet)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return bad(name, value, "must be finite and non-negative");
+            }
+        }
+        Ok(())
+    }
+}
