@@ -10,3 +10,33 @@ import os
 
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+
+
+import json  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import pytest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+# Coarse grids: each motion solves in CI time (about 10-20 s here).
+COARSE_KNOTS = {"chair-to-stand": (6, 14), "chair-to-crouch-to-stand": (6, 8, 14)}
+
+
+@pytest.fixture(scope="session")
+def coarse_solutions():
+    """motion name -> (problem, solution) of the coarse nominal optimisations, solved once."""
+    sys.path.insert(0, str(ROOT / "trajectories"))
+    from exo_traj import motions, poses
+    from exo_traj.coordinates import ACTUATED_JOINTS
+    from exo_traj.transcription import HybridProblem
+
+    limits = json.loads((ROOT / "assets" / "urdf" / "limits.json").read_text())["joints"]
+    bounds = [(limits[j]["opt_lower_rad"], limits[j]["opt_upper_rad"]) for j in ACTUATED_JOINTS]
+    solved = {}
+    for name, knots in COARSE_KNOTS.items():
+        problem = HybridProblem(motions.MOTIONS[name](knots))
+        seated = poses.seated(problem.dyn, problem.s.chair_height, bounds)
+        out = problem.solve(seated, poses.standing(problem.dyn, bounds))
+        solved[name] = (problem, out)
+    return solved

@@ -20,10 +20,10 @@ DATA = ROOT / "crates" / "exo-control" / "tests" / "data"
 FIXTURE = DATA / "example_motion.mcap"
 MODEL = DATA / "example_model.urdf"
 
-# name, contacts, guard, t_start, duration, knots, Bezier degree
+# name, contacts, guard, ZMP polygon, t_start, duration, knots, Bezier degree
 DOMAINS = [
-    ("sitting", ["right_foot", "left_foot", "chair"], "chair_fz_zero", 0.0, 1.2, 4, 5),
-    ("standing", ["right_foot", "left_foot"], "end", 1.2, 2.0, 5, 6),
+    ("sitting", ["right_foot", "left_foot", "chair"], "chair_fz_zero", "sp_both_opt", 0.0, 1.2, 4, 5),
+    ("standing", ["right_foot", "left_foot"], "end", "sp_feet_opt", 1.2, 2.0, 5, 6),
 ]
 OUTPUTS = ["torso_pitch", "knee", "hip_sagittal", "ankle_sagittal"]
 H0_COLUMNS = [4, 9, 8, 10]
@@ -35,7 +35,7 @@ def box(x0, x1, y0, y1):
 
 def example_motion() -> dict:
     domains = []
-    for di, (name, contacts, guard, t0, duration, n, degree) in enumerate(DOMAINS):
+    for di, (name, contacts, guard, zmp_polygon, t0, duration, n, degree) in enumerate(DOMAINS):
         nc = sum(mf.CONTACT_DIMS[c] for c in contacts)
         t = np.array([t0 + duration * k / (n - 1) for k in range(n)])
         q = np.array([[0.01 * (j + 1) + 0.001 * k + 0.1 * di for k in range(n)] for j in range(18)])
@@ -62,6 +62,7 @@ def example_motion() -> dict:
                 "duration": duration,
                 "contacts": contacts,
                 "guard": guard,
+                "zmp_polygon": zmp_polygon,
                 "knots": knots,
                 "virtual_constraints": {
                     "outputs": OUTPUTS,
@@ -88,9 +89,12 @@ def example_motion() -> dict:
             "sp_both_opt": box(-0.47, 0.10, -0.30, 0.30),
             "sp_feet": box(-0.12, 0.13, -0.33, 0.33),
             "sp_feet_opt": box(-0.09, 0.10, -0.30, 0.30),
+            "sp_feet_ss": box(-0.09, 0.10, -0.185, 0.185),  # the soles' inner edges (0.13 m wide)
         },
         "feet": {"r_sole_m": [0.0, -0.25, 0.0], "l_sole_m": [0.0, 0.25, 0.0]},
         "chair_point_m": [-0.47, 0.0, 0.6],
+        "chair_force_rate_n_s": 1156.6,
+        "final_com_polygon": "sp_feet_ss",
         "solver": {"name": "ipopt", "status": "Solve_Succeeded", "objective": 0.19, "iterations": 130, "solve_time_s": 23.2},
         "domains": domains,
     }

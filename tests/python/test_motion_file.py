@@ -57,6 +57,11 @@ def test_round_trip(good_file, motion):
     assert back["q_names"] == list(exo.JOINT_ORDER)
     assert back["feedforward_interpolation"] == "piecewise linear in t between knots"
     assert [d["index"] for d in back["domains"]] == [0, 1]
+    assert [d["zmp_polygon"] for d in back["domains"]] == ["sp_both_opt", "sp_feet_opt"]
+    assert back["chair_force_rate_n_s"] == 1156.6
+    assert back["final_com_polygon"] == "sp_feet_ss"
+    assert set(back["support_polygons"]) == set(mf.POLYGONS)
+    np.testing.assert_array_equal(back["support_polygons"]["sp_feet_ss"][0], [-0.09, -0.185])
 
 
 def test_writer_is_deterministic(tmp_path, motion):
@@ -133,6 +138,66 @@ def test_writer_rejects_nan(tmp_path, motion):
 def test_writer_rejects_a_missing_key(tmp_path, motion):
     del motion["domains"][1]["bezier"]["fit_error"]
     with pytest.raises(mf.MotionFileError, match=r"domains\[1\]\.bezier\.fit_error: missing"):
+        mf.write_motion(tmp_path / "x.mcap", motion)
+    del motion["domains"][0]["zmp_polygon"]
+    with pytest.raises(mf.MotionFileError, match=r"domains\[0\]\.zmp_polygon: missing"):
+        mf.write_motion(tmp_path / "x.mcap", motion)
+
+
+@pytest.mark.parametrize("value", ["sp_both", "sp_hands", 3])
+def test_writer_rejects_an_unknown_zmp_polygon(tmp_path, motion, value):
+    """Only the optimisation's shrunk polygons are ZMP constraints (sp_both_opt, sp_feet_opt)."""
+    motion["domains"][1]["zmp_polygon"] = value
+    with pytest.raises(mf.MotionFileError) as e:
+        mf.write_motion(tmp_path / "x.mcap", motion)
+    assert (e.value.channel, e.value.index, e.value.field) == ("/motion/meta", 0, "domains[1].zmp_polygon")
+    assert not (tmp_path / "x.mcap").exists()
+
+
+@pytest.mark.parametrize(
+    "key, value, problem",
+    [
+        ("chair_force_rate_n_s", None, "missing"),
+        ("chair_force_rate_n_s", "fast", "expected a number, found str"),
+        ("chair_force_rate_n_s", True, "expected a number, found bool"),
+        ("chair_force_rate_n_s", 0.0, "must be > 0, found 0.0"),
+        ("chair_force_rate_n_s", -889.8, "must be > 0"),
+        ("chair_force_rate_n_s", float("inf"), "not finite"),
+        ("final_com_polygon", None, "missing"),
+        ("final_com_polygon", 4, "expected a string, found int"),
+        ("final_com_polygon", "sp_between_feet", "unknown support polygon 'sp_between_feet'"),
+        ("final_com_polygon", "", "empty"),
+    ],
+)
+def test_writer_rejects_bad_meta_fields(tmp_path, motion, key, value, problem):
+    """The chair-force rate is a number > 0; final_com_polygon names a support polygon."""
+    if value is None:
+        del motion[key]
+    else:
+        motion[key] = value
+    with pytest.raises(mf.MotionFileError) as e:
+        mf.write_motion(tmp_path / "x.mcap", motion)
+    assert e.value.field == key, str(e.value)
+    assert problem in e.value.problem, str(e.value)
+    assert not (tmp_path / "x.mcap").exists()
+
+
+@pytest.mark.parametrize("polygon", mf.POLYGONS)
+def test_final_com_polygon_may_be_any_support_polygon(tmp_path, motion, polygon):
+    motion["final_com_polygon"] = polygon
+    mf.write_motion(tmp_path / "x.mcap", motion)
+    assert mf.read_motion(tmp_path / "x.mcap")["final_com_polygon"] == polygon
+
+
+def test_writer_rejects_a_bad_sp_feet_ss(tmp_path, motion):
+    """sp_feet_ss is checked like the other polygons: present, convex, counter-clockwise."""
+    motion["support_polygons"]["sp_feet_ss"] = motion["support_polygons"]["sp_feet_ss"][::-1]
+    with pytest.raises(mf.MotionFileError) as e:
+        mf.write_motion(tmp_path / "x.mcap", motion)
+    assert e.value.field.startswith("support_polygons.sp_feet_ss"), str(e.value)
+    assert "counter-clockwise" in e.value.problem
+    del motion["support_polygons"]["sp_feet_ss"]
+    with pytest.raises(mf.MotionFileError, match=r"support_polygons\.sp_feet_ss: missing"):
         mf.write_motion(tmp_path / "x.mcap", motion)
 
 
@@ -211,9 +276,23 @@ FIELD_CASES = [
     ("guard", "/motion/meta", 0, ["domains", 0, "guard"], "sometime", "/motion/meta", 0, "domains[0].guard", "unknown guard"),
     ("last guard", "/motion/meta", 0, ["domains", 1, "guard"], "chair_fz_zero", "/motion/meta", 0, "domains[1].guard", "'end'"),
     ("contact", "/motion/meta", 0, ["domains", 1, "contacts", 1], "hand", "/motion/meta", 0, "domains[1].contacts[1]", "unknown contact"),
+    ("zmp polygon", "/motion/meta", 0, ["domains", 1, "zmp_polygon"], "sp_feet", "/motion/meta", 0, "domains[1].zmp_polygon", "unknown ZMP polygon"),
+    ("zmp polygon type", "/motion/meta", 0, ["domains", 0, "zmp_polygon"], 1, "/motion/meta", 0, "domains[0].zmp_polygon", "expected a string"),
+    ("missing zmp polygon", "/motion/meta", 0, ["domains", 0, "zmp_polygon"], None, "/motion/meta", 0, "domains[0].zmp_polygon", "missing"),
     ("t_start", "/motion/meta", 0, ["domains", 1, "t_start"], 1.3, "/motion/meta", 0, "domains[1].t_start", "previous domain"),
     ("absolute urdf", "/motion/meta", 0, ["urdf", "file"], "/home/me/x.urdf", "/motion/meta", 0, "urdf.file", "relative"),
     ("polygon order", "/motion/meta", 0, ["support_polygons", "sp_feet"], [[0, 0], [0, 1], [1, 1], [1, 0]], "/motion/meta", 0, "support_polygons.sp_feet[1]", "counter-clockwise"),
+    ("sp_feet_ss order", "/motion/meta", 0, ["support_polygons", "sp_feet_ss"], [[0, 0], [0, 1], [1, 1], [1, 0]], "/motion/meta", 0, "support_polygons.sp_feet_ss[1]", "counter-clockwise"),
+    ("sp_feet_ss vertices", "/motion/meta", 0, ["support_polygons", "sp_feet_ss"], [[0, 0], [1, 0]], "/motion/meta", 0, "support_polygons.sp_feet_ss", "at least 3 vertices"),
+    ("missing sp_feet_ss", "/motion/meta", 0, ["support_polygons", "sp_feet_ss"], None, "/motion/meta", 0, "support_polygons.sp_feet_ss", "missing"),
+    ("missing chair rate", "/motion/meta", 0, ["chair_force_rate_n_s"], None, "/motion/meta", 0, "chair_force_rate_n_s", "missing"),
+    ("chair rate type", "/motion/meta", 0, ["chair_force_rate_n_s"], "1156.6", "/motion/meta", 0, "chair_force_rate_n_s", "expected a number, found str"),
+    ("chair rate zero", "/motion/meta", 0, ["chair_force_rate_n_s"], 0, "/motion/meta", 0, "chair_force_rate_n_s", "must be > 0"),
+    ("chair rate negative", "/motion/meta", 0, ["chair_force_rate_n_s"], -1156.6, "/motion/meta", 0, "chair_force_rate_n_s", "must be > 0"),
+    ("chair rate nan", "/motion/meta", 0, ["chair_force_rate_n_s"], float("nan"), "/motion/meta", 0, "chair_force_rate_n_s", "not finite"),
+    ("missing final com polygon", "/motion/meta", 0, ["final_com_polygon"], None, "/motion/meta", 0, "final_com_polygon", "missing"),
+    ("final com polygon type", "/motion/meta", 0, ["final_com_polygon"], ["sp_feet_ss"], "/motion/meta", 0, "final_com_polygon", "expected a string, found list"),
+    ("final com polygon unknown", "/motion/meta", 0, ["final_com_polygon"], "sp_feet_SS", "/motion/meta", 0, "final_com_polygon", "unknown support polygon 'sp_feet_SS'"),
     ("missing field", STAND, 2, ["zmp"], None, STAND, 2, "zmp", "missing"),
     ("knot index", STAND, 2, ["index"], 7, STAND, 2, "index", "position"),
     ("last knot time", STAND, 4, ["t"], 3.1, STAND, 4, "t", "t_start + duration"),

@@ -297,7 +297,7 @@ def test_shaping_gives_the_motion_file_fields(dyn, poses):
     t = np.linspace(1.0, 3.0, 7)
     qdot = np.gradient(q, t, axis=1)
     shaping = vc.make_shaping(dyn, quadratic={"standing": ()}, construction_knots=[0])
-    vc_msg, bz_msg = shaping("standing", {"q": q, "qdot": qdot, "t": t})
+    vc_msg, bz_msg = shaping("standing", False, {"q": q, "qdot": qdot, "t": t})
     assert len(vc_msg["outputs"]) == 6 and np.shape(vc_msg["h0"]) == (6, 18) and vc_msg["quadratic"] == []
     assert all(isinstance(x, float) and np.isfinite(x) for x in vc_msg["metrics"].values())
     assert vc_msg["metrics"]["ny"] == 6.0

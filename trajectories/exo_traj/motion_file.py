@@ -6,7 +6,8 @@ encoding "jsonschema"). Channels (the contract; `trajectories/README.md` documen
 field with its unit):
 
 - ``/motion/meta`` (one message, schema ``exo.motion.Meta``): what the motion is, where it
-  comes from, its domains in order and the problem data.
+  comes from, its domains in order and the problem data (support polygons, friction, the
+  chair-force rate bound ``chair_force_rate_n_s``, the final CoM's ``final_com_polygon``).
 - ``/motion/<domain>/knot`` (one message a knot, log time = knot time in ns, schema
   ``exo.motion.Knot``): the state, torques, user force and contact wrenches at the knot.
 - ``/motion/<domain>/virtual_constraints`` (one message, ``exo.motion.VirtualConstraints``):
@@ -50,7 +51,13 @@ at the sole centre, world axes), the chair a 3-D point contact (force at the sit
 CONTACT_FRAMES = {"right_foot": "r_sole", "left_foot": "l_sole", "chair": "sitting_point"}
 GUARDS = ("chair_fz_zero", "zmp_in_feet_polygon", "end")
 FEEDFORWARD_INTERPOLATION = "piecewise linear in t between knots"
-POLYGONS = ("sp_both", "sp_both_opt", "sp_feet", "sp_feet_opt")
+POLYGONS = ("sp_both", "sp_both_opt", "sp_feet", "sp_feet_opt", "sp_feet_ss")
+"""The ``support_polygons`` keys: SP_both and SP_feet (Fig. 4), the optimisation's shrunk
+``_opt`` polygons, and Table 12's SP_feet_SS (``sp_feet_ss``: SP_feet_opt cut to the soles'
+inner edges in y, "a smaller polygon between the feet"). ``final_com_polygon`` names one."""
+ZMP_POLYGONS = ("sp_both_opt", "sp_feet_opt")
+"""The support polygons a domain may constrain its ZMP to (``domains[i].zmp_polygon``): the
+optimisation's shrunk polygons, by their ``support_polygons`` key."""
 UNITS = {
     "t": "s",
     "t_start": "s",
@@ -68,6 +75,7 @@ UNITS = {
     "feet": "m",
     "chair_point_m": "m",
     "chair_height_m": "m",
+    "chair_force_rate_n_s": "N/s",
     "user.mass_kg": "kg",
     "user.height_m": "m",
     "friction.mu_feet": "1",
@@ -169,6 +177,7 @@ JSON_SCHEMAS = {
                         "knots": {"type": "integer"},
                         "contacts": {"type": "array", "items": {"type": "string", "enum": list(CONTACT_DIMS)}},
                         "guard": {"type": "string", "enum": list(GUARDS)},
+                        "zmp_polygon": {"type": "string", "enum": list(ZMP_POLYGONS)},
                         "bezier_degree": {"type": "integer"},
                     }
                 ),
@@ -178,6 +187,16 @@ JSON_SCHEMAS = {
             "chair_height_m": _num(),
             "friction": _obj({"mu_feet": _num(), "mu_chair": _num(), "gamma_feet_m": _num()}),
             "support_polygons": _obj({k: _POLYGON for k in POLYGONS}),
+            "chair_force_rate_n_s": {
+                "type": "number",
+                "exclusiveMinimum": 0,
+                "description": "Table 10's bound on |dF_chair^z/dt|, N/s",
+            },
+            "final_com_polygon": {
+                "type": "string",
+                "enum": list(POLYGONS),
+                "description": "the support polygon of the CoM at the last knot (Table 12)",
+            },
             "feet": _obj({"r_sole_m": _vec(3), "l_sole_m": _vec(3)}),
             "chair_point_m": _vec(3),
             "solver": _obj(
@@ -425,6 +444,9 @@ def _check_meta(file, meta):
         last = i == len(domains) - 1
         if (guard == "end") != last:
             c.fail(f"{p}.guard", "the last domain, and only it, has the guard 'end'")
+        zmp_polygon = c.string(c.get(d, "zmp_polygon", f"{p}.zmp_polygon"), f"{p}.zmp_polygon")
+        if zmp_polygon not in ZMP_POLYGONS:
+            c.fail(f"{p}.zmp_polygon", f"unknown ZMP polygon {zmp_polygon!r} (known: {', '.join(ZMP_POLYGONS)})")
         c.integer(c.get(d, "bezier_degree", f"{p}.bezier_degree"), f"{p}.bezier_degree", minimum=1)
 
     urdf = c.get(meta, "urdf")
@@ -445,6 +467,10 @@ def _check_meta(file, meta):
     sp = c.get(meta, "support_polygons")
     for k in POLYGONS:
         _polygon(c, c.get(sp, k, f"support_polygons.{k}"), f"support_polygons.{k}")
+    c.number(c.get(meta, "chair_force_rate_n_s"), "chair_force_rate_n_s", positive=True)
+    final = c.string(c.get(meta, "final_com_polygon"), "final_com_polygon")
+    if final not in POLYGONS:
+        c.fail("final_com_polygon", f"unknown support polygon {final!r} (known: {', '.join(POLYGONS)})")
     feet = c.get(meta, "feet")
     for k in ("r_sole_m", "l_sole_m"):
         c.vector(c.get(feet, k, f"feet.{k}"), f"feet.{k}", 3)
@@ -598,6 +624,8 @@ def _messages(file, motion):
         "support_polygons": c.get(motion, "support_polygons"),
         "feet": c.get(motion, "feet"),
         "chair_point_m": c.get(motion, "chair_point_m"),
+        "chair_force_rate_n_s": c.get(motion, "chair_force_rate_n_s"),
+        "final_com_polygon": c.get(motion, "final_com_polygon"),
         "solver": c.get(motion, "solver"),
         "feedforward_interpolation": FEEDFORWARD_INTERPOLATION,
         "units": UNITS,
@@ -628,6 +656,7 @@ def _messages(file, motion):
                 "knots": n,
                 "contacts": c.get(d, "contacts", f"{p}.contacts"),
                 "guard": c.get(d, "guard", f"{p}.guard"),
+                "zmp_polygon": c.get(d, "zmp_polygon", f"{p}.zmp_polygon"),
                 "bezier_degree": c.get(bz, "degree", f"{p}.bezier.degree"),
             }
         )
@@ -687,10 +716,14 @@ def write_motion(path, motion: dict) -> None:
           "user": {"name": str, "mass_kg": float, "height_m": float},
           "chair_height_m": float,
           "friction": {"mu_feet": float, "mu_chair": float, "gamma_feet_m": float},
-          "support_polygons": {"sp_both", "sp_both_opt", "sp_feet", "sp_feet_opt":
-                               (n, 2) vertices, world x y, counter-clockwise, convex},
+          "support_polygons": {"sp_both", "sp_both_opt", "sp_feet", "sp_feet_opt",
+                               "sp_feet_ss": (n, 2) vertices, world x y,
+                               counter-clockwise, convex},   # see POLYGONS
           "feet": {"r_sole_m": (3,), "l_sole_m": (3,)},   # sole centres, world
           "chair_point_m": (3,),                  # the sitting point on the chair, world
+          "chair_force_rate_n_s": float,          # > 0, Table 10's bound on |dF_chair^z/dt|
+          "final_com_polygon": str,               # one of POLYGONS: the last knot's CoM
+                                                  # (Table 12)
           "solver": {"name": str, "status": str, "objective": float, "iterations": int,
                      "solve_time_s": float},
           "domains": [                            # in the order the motion runs
@@ -699,6 +732,7 @@ def write_motion(path, motion: dict) -> None:
               "t_start": float, "duration": float,   # t_start of domain 0 is 0
               "contacts": [str],                  # Gamma order, from CONTACT_DIMS' names
               "guard": str,                       # one of GUARDS; "end" for the last only
+              "zmp_polygon": str,                 # one of ZMP_POLYGONS: where the ZMP stays
               "knots": {
                 "t": (N,),                        # s from the motion start, increasing,
                                                   # t[0] = t_start, t[-1] = t_start + duration
@@ -831,6 +865,7 @@ def read_motion(path, urdf=None) -> dict:
         for k in (
             "name", "pipeline_version", "urdf", "user", "chair_height_m", "friction", "solver",
             "format_version", "q_names", "feedforward_interpolation", "units",
+            "chair_force_rate_n_s", "final_com_polygon",
         )
     }
     motion["support_polygons"] = {k: np.asarray(v, dtype=float) for k, v in meta["support_polygons"].items()}
@@ -849,6 +884,7 @@ def read_motion(path, urdf=None) -> dict:
                 "duration": d["duration"],
                 "contacts": d["contacts"],
                 "guard": d["guard"],
+                "zmp_polygon": d["zmp_polygon"],
                 "knots": {
                     "t": np.array([k["t"] for k in knots]),
                     **{f: np.array([k[f] for k in knots], dtype=float).T for f in KNOT_FIELDS},

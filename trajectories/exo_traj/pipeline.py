@@ -11,27 +11,29 @@ import numpy as np
 import exo
 
 from . import motion_file as mf
+from .dynamics import GRAVITY
 
 ROOT = Path(__file__).resolve().parents[2]
-CONTACTS = {"sitting": ["right_foot", "left_foot", "chair"], "standing": ["right_foot", "left_foot"]}
-GUARDS = {"sitting": "chair_fz_zero", "standing": "end"}
+SITTING_CONTACTS = ["right_foot", "left_foot", "chair"]
+STANDING_CONTACTS = ["right_foot", "left_foot"]
 
 
-def motion_dict(name: str, problem, out: dict, shaping) -> dict:
-    """The writer's dict for the solution `out` of `problem` (a `ChairToStand`).
+def motion_dict(problem, out: dict, shaping) -> dict:
+    """The writer's dict for the solution `out` of `problem` (a `transcription.HybridProblem`).
 
-    `shaping(domain_name, knots) -> (virtual_constraints, bezier)` supplies the
+    `shaping(domain_name, sitting, knots) -> (virtual_constraints, bezier)` supplies the
     virtual-constraint design and the Bezier fit of a domain
     (`virtual_constraints.make_shaping`)."""
     s = problem.s
     model = exo.Model.from_urdf(str(s.urdf))
     domains = []
     t_start = 0.0
-    for dname in ("sitting", "standing"):
+    for spec in problem.spec.domains:
+        dname = spec.name
         d = out[dname]
         n = d["q"].shape[1]
         duration = float(d["T"])
-        contacts = CONTACTS[dname]
+        contacts = SITTING_CONTACTS if spec.sitting else STANDING_CONTACTS
         knots = {
             "t": t_start + duration * np.arange(n) / (n - 1),
             "q": d["q"],
@@ -42,14 +44,15 @@ def motion_dict(name: str, problem, out: dict, shaping) -> dict:
             "wrench": d["gamma"],
         }
         knots.update(mf.knot_fields(model, d["q"], d["zeta"], d["gamma"], contacts))
-        vc, bezier = shaping(dname, knots)
+        vc, bezier = shaping(dname, spec.sitting, knots)
         domains.append(
             {
                 "name": dname,
                 "t_start": t_start,
                 "duration": duration,
                 "contacts": contacts,
-                "guard": GUARDS[dname],
+                "guard": spec.guard,
+                "zmp_polygon": spec.zmp_polygon,
                 "knots": knots,
                 "virtual_constraints": vc,
                 "bezier": bezier,
@@ -58,9 +61,9 @@ def motion_dict(name: str, problem, out: dict, shaping) -> dict:
         t_start += duration
     feet = out["feet"]
     return {
-        "name": name,
+        "name": problem.spec.name,
         "urdf": mf.urdf_ref(s.urdf, ROOT),
-        "user": {"name": "nominal", "mass_kg": s.user_mass, "height_m": 1.73},
+        "user": {"name": s.user_name, "mass_kg": s.user_mass, "height_m": s.user_height},
         "chair_height_m": s.chair_height,
         "friction": {"mu_feet": s.mu_feet, "mu_chair": s.mu_chair, "gamma_feet_m": s.gamma_feet},
         "support_polygons": problem.polygons(out),
@@ -69,6 +72,8 @@ def motion_dict(name: str, problem, out: dict, shaping) -> dict:
             "l_sole_m": [feet["x"], feet["width"] / 2, 0.0],
         },
         "chair_point_m": [out["chair_x"], 0.0, s.chair_height],
+        "chair_force_rate_n_s": problem.spec.chair_rate_kg_s * GRAVITY,
+        "final_com_polygon": problem.spec.final_com_polygon,
         "solver": {
             "name": "ipopt",
             "status": out["status"],

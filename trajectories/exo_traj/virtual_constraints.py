@@ -42,7 +42,7 @@ Deviations from the paper, all deliberate:
 - Quadratic terms (eq. 29) are optional: `quadratic_coords` lists the coordinates whose
   pairwise products enter h0 (moving_coordinates(q) picks those that move along the motion).
   The paper uses linear outputs for the sitting domain; the default here is linear for every
-  domain and design_motion() adds quadratic terms for standing. A small ridge penalty (weight
+  domain (make_shaping's quadratic="moving" adds them when standing). A small ridge penalty (weight
   `ridge` relative to the start) keeps the quadratic coefficients bounded where the knots do
   not determine them.
 
@@ -612,27 +612,6 @@ def design(
     }
 
 
-def design_motion(dyn, motion: dict, quadratic: dict | None = None, **kwargs) -> dict:
-    """Both domains of a chair-to-stand solution (chair_to_stand's output: motion["sitting"]
-    and motion["standing"] with "q", "v" (18 x N) and "T"), with held-out checks at the
-    Hermite midpoints between knots.
-
-    quadratic: coordinates with quadratic terms per domain; default linear when sitting (as
-    the paper) and moving_coordinates(q) when standing. Other keywords go to design().
-    Returns {"sitting": design(...), "standing": design(...)}.
-    """
-    out = {}
-    for domain in DOMAINS:
-        d = motion[domain]
-        if quadratic is not None:
-            coords = quadratic.get(domain, ())
-        else:
-            coords = () if domain == "sitting" else moving_coordinates(d["q"])
-        mid = hermite_midpoints(d["q"], d["v"], float(d["T"]))
-        out[domain] = design(dyn, d["q"], domain, quadratic_coords=coords, validation_q=mid, **kwargs)
-    return out
-
-
 def flat_metrics(res: dict) -> dict:
     """The headline numbers of a design as a flat {name: float} (the motion file's
     virtual_constraints.metrics)."""
@@ -658,21 +637,45 @@ def flat_metrics(res: dict) -> dict:
     return {k: float(v) for k, v in out.items()}
 
 
-def make_shaping(dyn, quadratic: dict | None = None, **design_kwargs):
-    """A `shaping(domain_name, knots) -> (virtual_constraints, bezier)` callable for
-    pipeline.motion_dict: design() on the knots (with the Hermite midpoints as held-out
-    checks), then the least-squares Bezier fit of h0(q(t_k)) (degree 5 sitting, 6 standing)
-    over the domain's time span. quadratic: as in design_motion."""
+MAX_CANDIDATES = 6
+"""Construction knots make_shaping tries by default (each is a barrier solve over all the
+domain's knots, so trying every knot costs O(N^2))."""
+
+
+def candidate_knots(n: int, count: int = MAX_CANDIDATES) -> list[int]:
+    """At most `count` knot indices spread evenly over 0..n-1, both ends included."""
+    return sorted({int(round(k)) for k in np.linspace(0, n - 1, min(n, count))})
+
+
+def make_shaping(dyn, quadratic: dict | str = "linear", **design_kwargs):
+    """A `shaping(domain_name, sitting, knots) -> (virtual_constraints, bezier)` callable
+    for pipeline.motion_dict: design() on the knots as a sitting or a standing domain (by
+    default from the construction knots of candidate_knots, with the Hermite midpoints as
+    held-out checks), then the least-squares Bezier fit of h0(q(t_k)) (degree 5 sitting, 6
+    standing) over the domain's time span.
+
+    quadratic: "linear" (h0 = H0 q in every domain, the default), "moving" (quadratic terms
+    on the coordinates that move, standing domains), or {domain name: coordinates}. On the
+    nominal chair-to-stand, "moving" makes the standing outputs more orthogonal to the
+    contacts (||J_h D^-1 J^T||_F max 0.21 against 0.84) but worse conditioned (cond M max 3.8
+    against 2.9, Section V's criterion) and its design takes about 15x longer."""
     from . import bezier as bz
 
-    def shaping(domain: str, knots: dict):
+    def shaping(domain: str, sitting: bool, knots: dict):
+        kind = "sitting" if sitting else "standing"
         q, v, t = knots["q"], knots["qdot"], np.asarray(knots["t"], dtype=float)
         duration = float(t[-1] - t[0])
-        if quadratic is not None:
+        if isinstance(quadratic, dict):
             coords = quadratic.get(domain, ())
+        elif quadratic == "moving":
+            coords = () if sitting else moving_coordinates(q)
+        elif quadratic == "linear":
+            coords = ()
         else:
-            coords = () if domain == "sitting" else moving_coordinates(q)
-        res = design(dyn, q, domain, quadratic_coords=coords, validation_q=hermite_midpoints(q, v, duration), **design_kwargs)
+            raise ValueError(f"quadratic must be 'linear', 'moving' or a dict, got {quadratic!r}")
+        kwargs = dict(design_kwargs)
+        kwargs.setdefault("construction_knots", candidate_knots(q.shape[1]))
+        res = design(dyn, q, kind, quadratic_coords=coords, validation_q=hermite_midpoints(q, v, duration), **kwargs)
         outputs = [f"{domain}_h{r}" for r in range(res["H0"].shape[0])]
         vc_msg = {
             "outputs": outputs,
@@ -680,7 +683,7 @@ def make_shaping(dyn, quadratic: dict | None = None, **design_kwargs):
             "quadratic": [{"row": r, "i": i, "j": j, "coef": c} for r, i, j, c in res["quadratic"]],
             "metrics": flat_metrics(res),
         }
-        degree = bz.DEGREE[domain]
+        degree = bz.DEGREE[kind]
         coeffs = bz.fit(t, h0(res, q), degree)
         bz_msg = {"degree": degree, "coefficients": coeffs, "fit_error": bz.fit_error(coeffs, t, h0(res, q))["max"]}
         return vc_msg, bz_msg

@@ -351,6 +351,87 @@ impl Guard {
     }
 }
 
+/// The support polygon a domain keeps its ZMP in (`domains[i].zmp_polygon`): one of the
+/// optimisation's shrunk polygons of [`SupportPolygons`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZmpPolygon {
+    /// `sp_both_opt`: the soles and the chair, shrunk.
+    SpBothOpt,
+    /// `sp_feet_opt`: the soles, shrunk.
+    SpFeetOpt,
+}
+
+impl ZmpPolygon {
+    /// The polygon's name in the file (its `support_polygons` key).
+    pub fn name(self) -> &'static str {
+        match self {
+            ZmpPolygon::SpBothOpt => "sp_both_opt",
+            ZmpPolygon::SpFeetOpt => "sp_feet_opt",
+        }
+    }
+
+    /// The polygon of a name in the file.
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "sp_both_opt" => Some(ZmpPolygon::SpBothOpt),
+            "sp_feet_opt" => Some(ZmpPolygon::SpFeetOpt),
+            _ => None,
+        }
+    }
+}
+
+/// One of the five support polygons of [`SupportPolygons`], by its `support_polygons` key
+/// (the meta's `final_com_polygon` names one).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SupportPolygon {
+    /// `sp_both`: the soles and the chair (Fig. 4a).
+    SpBoth,
+    /// `sp_both_opt`: `sp_both` shrunk.
+    SpBothOpt,
+    /// `sp_feet`: the soles (Fig. 4b).
+    SpFeet,
+    /// `sp_feet_opt`: `sp_feet` shrunk.
+    SpFeetOpt,
+    /// `sp_feet_ss`: Table 12's SP_feet_SS, `sp_feet_opt` cut to the soles' inner edges in y.
+    SpFeetSs,
+}
+
+impl SupportPolygon {
+    /// Every support polygon, in the order of the file's `support_polygons`.
+    pub const ALL: [SupportPolygon; 5] = [
+        SupportPolygon::SpBoth,
+        SupportPolygon::SpBothOpt,
+        SupportPolygon::SpFeet,
+        SupportPolygon::SpFeetOpt,
+        SupportPolygon::SpFeetSs,
+    ];
+
+    /// The polygon's name in the file (its `support_polygons` key).
+    pub fn name(self) -> &'static str {
+        match self {
+            SupportPolygon::SpBoth => "sp_both",
+            SupportPolygon::SpBothOpt => "sp_both_opt",
+            SupportPolygon::SpFeet => "sp_feet",
+            SupportPolygon::SpFeetOpt => "sp_feet_opt",
+            SupportPolygon::SpFeetSs => "sp_feet_ss",
+        }
+    }
+
+    /// The polygon of a name in the file.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+impl From<ZmpPolygon> for SupportPolygon {
+    fn from(p: ZmpPolygon) -> Self {
+        match p {
+            ZmpPolygon::SpBothOpt => SupportPolygon::SpBothOpt,
+            ZmpPolygon::SpFeetOpt => SupportPolygon::SpFeetOpt,
+        }
+    }
+}
+
 /// The model a motion was made from.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct UrdfRef {
@@ -393,6 +474,27 @@ pub struct SupportPolygons {
     pub sp_feet: Vec<[f64; 2]>,
     /// `sp_feet` shrunk by the optimisation margin.
     pub sp_feet_opt: Vec<[f64; 2]>,
+    /// Table 12's SP_feet_SS: `sp_feet_opt` cut to the soles' inner edges in y ("a smaller
+    /// polygon between the feet"; the chair-to-crouch-to-stand's final CoM).
+    pub sp_feet_ss: Vec<[f64; 2]>,
+}
+
+impl SupportPolygons {
+    /// The vertices of the polygon a domain's [`ZmpPolygon`] names.
+    pub fn zmp(&self, polygon: ZmpPolygon) -> &[[f64; 2]] {
+        self.get(polygon.into())
+    }
+
+    /// The vertices of a support polygon.
+    pub fn get(&self, polygon: SupportPolygon) -> &[[f64; 2]] {
+        match polygon {
+            SupportPolygon::SpBoth => &self.sp_both,
+            SupportPolygon::SpBothOpt => &self.sp_both_opt,
+            SupportPolygon::SpFeet => &self.sp_feet,
+            SupportPolygon::SpFeetOpt => &self.sp_feet_opt,
+            SupportPolygon::SpFeetSs => &self.sp_feet_ss,
+        }
+    }
 }
 
 /// Feet placement: the sole centres in the world, m.
@@ -444,6 +546,10 @@ pub struct Meta {
     pub feet: Feet,
     /// The sitting point on the chair, world, m.
     pub chair_point_m: [f64; 3],
+    /// Table 10's bound on the chair's |dF_z/dt| for this motion, N/s (> 0).
+    pub chair_force_rate_n_s: f64,
+    /// Table 12's polygon for the CoM at the last knot.
+    pub final_com_polygon: SupportPolygon,
     /// The optimiser's result.
     pub solver: Solver,
     /// [`FEEDFORWARD_INTERPOLATION`].
@@ -538,6 +644,8 @@ pub struct Domain {
     pub contacts: Vec<Contact>,
     /// How the domain ends.
     pub guard: Guard,
+    /// The support polygon the domain keeps its ZMP in.
+    pub zmp_polygon: ZmpPolygon,
     /// Degree of the Bezier fit.
     pub bezier_degree: usize,
     /// Knots, increasing in time, the first at `t_start`, the last at `t_start + duration`.
@@ -787,6 +895,7 @@ struct WireDomain {
     knots: u64,
     contacts: Vec<String>,
     guard: String,
+    zmp_polygon: String,
     bezier_degree: u64,
 }
 
@@ -810,6 +919,7 @@ struct WirePolygons {
     sp_both_opt: Vec<Vec<Num>>,
     sp_feet: Vec<Vec<Num>>,
     sp_feet_opt: Vec<Vec<Num>>,
+    sp_feet_ss: Vec<Vec<Num>>,
 }
 
 #[derive(Deserialize)]
@@ -842,6 +952,8 @@ struct WireMeta {
     support_polygons: WirePolygons,
     feet: WireFeet,
     chair_point_m: Vec<Num>,
+    chair_force_rate_n_s: Num,
+    final_com_polygon: String,
     solver: WireSolver,
     feedforward_interpolation: String,
     units: BTreeMap<String, String>,
@@ -1070,7 +1182,7 @@ fn torso_rotation_transpose_times(q: &[f64; NQ], v: &[f64; 3]) -> [f64; 3] {
 /// The meta before its domains' channels are read.
 struct MetaParts {
     meta: Meta,
-    domains: Vec<(WireDomain, Vec<Contact>, Guard)>,
+    domains: Vec<(WireDomain, Vec<Contact>, Guard, ZmpPolygon)>,
 }
 
 fn check_meta(at: &At<'_>, w: WireMeta) -> Result<MetaParts, MotionError> {
@@ -1137,10 +1249,14 @@ fn check_meta(at: &At<'_>, w: WireMeta) -> Result<MetaParts, MotionError> {
         if (guard == Guard::End) != (i == n_domains - 1) {
             return Err(at.invalid(format!("{p}.guard"), "the last domain, and only it, has the guard 'end'"));
         }
+        let zmp_polygon = ZmpPolygon::from_name(&d.zmp_polygon).ok_or_else(|| {
+            let reason = format!("unknown ZMP polygon `{}` (known: sp_both_opt, sp_feet_opt)", d.zmp_polygon);
+            at.invalid(format!("{p}.zmp_polygon"), reason)
+        })?;
         if d.bezier_degree < 1 {
             return Err(at.invalid(format!("{p}.bezier_degree"), "must be >= 1, found 0"));
         }
-        domains.push((d, contacts, guard));
+        domains.push((d, contacts, guard, zmp_polygon));
     }
 
     let f = &w.urdf.file;
@@ -1171,7 +1287,13 @@ fn check_meta(at: &At<'_>, w: WireMeta) -> Result<MetaParts, MotionError> {
         sp_both_opt: polygon(at, &sp.sp_both_opt, "support_polygons.sp_both_opt")?,
         sp_feet: polygon(at, &sp.sp_feet, "support_polygons.sp_feet")?,
         sp_feet_opt: polygon(at, &sp.sp_feet_opt, "support_polygons.sp_feet_opt")?,
+        sp_feet_ss: polygon(at, &sp.sp_feet_ss, "support_polygons.sp_feet_ss")?,
     };
+    let chair_force_rate_n_s = at.positive(w.chair_force_rate_n_s, "chair_force_rate_n_s")?;
+    let final_com_polygon = SupportPolygon::from_name(&w.final_com_polygon).ok_or_else(|| {
+        let known = SupportPolygon::ALL.map(SupportPolygon::name).join(", ");
+        at.invalid("final_com_polygon", format!("unknown support polygon `{}` (known: {known})", w.final_com_polygon))
+    })?;
     let feet = Feet {
         r_sole_m: at.array::<3>(&w.feet.r_sole_m, "feet.r_sole_m")?,
         l_sole_m: at.array::<3>(&w.feet.l_sole_m, "feet.l_sole_m")?,
@@ -1202,6 +1324,8 @@ fn check_meta(at: &At<'_>, w: WireMeta) -> Result<MetaParts, MotionError> {
         support_polygons,
         feet,
         chair_point_m,
+        chair_force_rate_n_s,
+        final_com_polygon,
         solver,
         feedforward_interpolation: w.feedforward_interpolation,
         units: w.units,
@@ -1407,7 +1531,7 @@ fn parse(raw: &RawFile, file: &Path) -> Result<Motion, MotionError> {
     let MetaParts { meta, domains: wire_domains } = check_meta(&at, at.parse::<WireMeta>(&meta_msgs[0].data)?)?;
 
     let mut domains = Vec::with_capacity(wire_domains.len());
-    for (i, (d, contacts, guard)) in wire_domains.into_iter().enumerate() {
+    for (i, (d, contacts, guard, zmp_polygon)) in wire_domains.into_iter().enumerate() {
         let info = DomainInfo {
             t_start: d.t_start.0,
             duration: d.duration.0,
@@ -1446,6 +1570,7 @@ fn parse(raw: &RawFile, file: &Path) -> Result<Motion, MotionError> {
             duration: info.duration,
             contacts,
             guard,
+            zmp_polygon,
             bezier_degree: info.bezier_degree,
             knots,
             virtual_constraints,

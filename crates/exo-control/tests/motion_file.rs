@@ -7,7 +7,7 @@ use std::fs;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use exo_control::motion::{Contact, Guard, Motion, MotionError};
+use exo_control::motion::{Contact, Guard, Motion, MotionError, SupportPolygon, ZmpPolygon};
 use mcap::records::MessageHeader;
 use serde_json::Value;
 
@@ -112,6 +112,13 @@ fn fixture_from_the_python_writer_loads_with_its_values() {
     assert_eq!(m.meta.user.mass_kg, 73.0);
     assert_eq!(m.meta.friction.gamma_feet_m, 0.03);
     assert_eq!(m.meta.support_polygons.sp_feet_opt, vec![[-0.09, -0.30], [0.10, -0.30], [0.10, 0.30], [-0.09, 0.30]]);
+    assert_eq!(
+        m.meta.support_polygons.sp_feet_ss,
+        vec![[-0.09, -0.185], [0.10, -0.185], [0.10, 0.185], [-0.09, 0.185]]
+    );
+    assert_eq!(m.meta.chair_force_rate_n_s, 1156.6);
+    assert_eq!(m.meta.final_com_polygon, SupportPolygon::SpFeetSs);
+    assert_eq!(m.meta.support_polygons.get(m.meta.final_com_polygon), &m.meta.support_polygons.sp_feet_ss[..]);
     assert_eq!(m.meta.feet.l_sole_m, [0.0, 0.25, 0.0]);
     assert_eq!(m.meta.chair_point_m, [-0.47, 0.0, 0.6]);
     assert_eq!((m.meta.solver.name.as_str(), m.meta.solver.iterations), ("ipopt", 130));
@@ -125,6 +132,9 @@ fn fixture_from_the_python_writer_loads_with_its_values() {
     assert_eq!((sit.guard, sit.bezier_degree, sit.wrench_len()), (Guard::ChairFzZero, 5, 15));
     let stand = m.domain("standing").expect("standing");
     assert_eq!((stand.guard, stand.bezier_degree, stand.wrench_len()), (Guard::End, 6, 12));
+    assert_eq!((sit.zmp_polygon, stand.zmp_polygon), (ZmpPolygon::SpBothOpt, ZmpPolygon::SpFeetOpt));
+    assert_eq!(m.meta.support_polygons.zmp(stand.zmp_polygon), &m.meta.support_polygons.sp_feet_opt[..]);
+    assert_eq!(m.meta.support_polygons.zmp(sit.zmp_polygon), &m.meta.support_polygons.sp_both_opt[..]);
     assert_eq!((stand.t_start, stand.duration), (1.2, 2.0));
 
     // The example's formulas (tests/python/motion_example.py), same operations in the same
@@ -397,6 +407,16 @@ fn json_defects_name_the_field() {
         matches!(&e, MotionError::Json { index: 2, field, reason, .. } if field == "zmp" && reason.contains("missing field `zmp`")),
         "{e}"
     );
+    let e = load_edited("missing_zmp_polygon.mcap", |c| {
+        let mut v = chan(c, "/motion/meta").json(0);
+        v["domains"][0].as_object_mut().expect("object").remove("zmp_polygon");
+        chan(c, "/motion/meta").set_json(0, &v);
+    })
+    .expect_err("missing zmp_polygon");
+    assert!(
+        matches!(&e, MotionError::Json { index: 0, field, channel, .. } if field == "domains[0].zmp_polygon" && channel == "/motion/meta"),
+        "{e}"
+    );
     let e =
         load_edited("type.mcap", |c| set(c, SIT, 0, "/q/4", Value::from("pitch"))).expect_err("string for a number");
     assert!(matches!(&e, MotionError::Json { index: 0, field, .. } if field == "q[4]"), "{e}");
@@ -430,6 +450,15 @@ fn inconsistencies() {
             "domains[1].contacts[1]",
             "unknown",
         ),
+        (
+            "zmp_polygon",
+            "/motion/meta",
+            0,
+            "/domains/1/zmp_polygon",
+            Value::from("sp_feet"),
+            "domains[1].zmp_polygon",
+            "unknown ZMP polygon",
+        ),
         ("t_start", "/motion/meta", 0, "/domains/1/t_start", Value::from(1.3), "domains[1].t_start", "previous domain"),
         ("version", "/motion/meta", 0, "/format_version", Value::from(2), "format_version", "version 1"),
         ("abs_urdf", "/motion/meta", 0, "/urdf/file", Value::from("/home/me/x.urdf"), "urdf.file", "relative"),
@@ -458,6 +487,117 @@ fn inconsistencies() {
             e => panic!("{name}: {e}"),
         }
     }
+}
+
+/// The meta edited by `edit` (its JSON value).
+fn load_meta_edited(name: &str, edit: impl FnOnce(&mut Value)) -> Result<Motion, MotionError> {
+    load_edited(name, |c| {
+        let mut v = chan(c, "/motion/meta").json(0);
+        edit(&mut v);
+        chan(c, "/motion/meta").set_json(0, &v);
+    })
+}
+
+#[test]
+fn support_polygon_names() {
+    for p in SupportPolygon::ALL {
+        assert_eq!(SupportPolygon::from_name(p.name()), Some(p));
+    }
+    assert_eq!(SupportPolygon::from_name("sp_feet_SS"), None);
+    assert_eq!(SupportPolygon::from(ZmpPolygon::SpFeetOpt), SupportPolygon::SpFeetOpt);
+    assert_eq!(SupportPolygon::from(ZmpPolygon::SpBothOpt).name(), ZmpPolygon::SpBothOpt.name());
+}
+
+#[test]
+fn final_com_polygon_may_name_any_support_polygon() {
+    for p in SupportPolygon::ALL {
+        let m = load_meta_edited(&format!("final_{}.mcap", p.name()), |v| v["final_com_polygon"] = p.name().into())
+            .expect("loads");
+        assert_eq!(m.meta.final_com_polygon, p);
+    }
+}
+
+#[test]
+fn the_new_meta_fields_are_required() {
+    for key in ["chair_force_rate_n_s", "final_com_polygon"] {
+        let e = load_meta_edited(&format!("no_{key}.mcap"), |v| {
+            v.as_object_mut().expect("object").remove(key);
+        })
+        .expect_err(key);
+        assert!(
+            matches!(&e, MotionError::Json { channel, index: 0, field, reason, .. }
+                if channel == "/motion/meta" && field == key && reason.contains(&format!("missing field `{key}`"))),
+            "{key}: {e}"
+        );
+    }
+    let e = load_meta_edited("no_sp_feet_ss.mcap", |v| {
+        v["support_polygons"].as_object_mut().expect("object").remove("sp_feet_ss");
+    })
+    .expect_err("sp_feet_ss");
+    assert!(matches!(&e, MotionError::Json { field, .. } if field == "support_polygons.sp_feet_ss"), "{e}");
+}
+
+#[test]
+fn the_new_meta_fields_of_the_wrong_type() {
+    let cases: [(&str, Value, &str); 4] = [
+        ("chair_force_rate_n_s", Value::from("1156.6"), "chair_force_rate_n_s"),
+        ("chair_force_rate_n_s", Value::from(true), "chair_force_rate_n_s"),
+        ("final_com_polygon", Value::from(3), "final_com_polygon"),
+        ("final_com_polygon", Value::from(vec!["sp_feet_ss"]), "final_com_polygon"),
+    ];
+    for (i, (key, value, want)) in cases.into_iter().enumerate() {
+        let e = load_meta_edited(&format!("type_{i}.mcap"), |v| v[key] = value).expect_err(key);
+        assert!(
+            matches!(&e, MotionError::Json { channel, index: 0, field, .. } if channel == "/motion/meta" && field == want),
+            "{key}: {e}"
+        );
+    }
+    let e = load_meta_edited("sp_feet_ss_type.mcap", |v| v["support_polygons"]["sp_feet_ss"][1] = "corner".into())
+        .expect_err("vertex");
+    assert!(matches!(&e, MotionError::Json { field, .. } if field == "support_polygons.sp_feet_ss[1]"), "{e}");
+}
+
+#[test]
+fn the_new_meta_fields_with_bad_values() {
+    let invalid = |name: &str, edit: &dyn Fn(&mut Value), want_field: &str, want_text: &str| {
+        let e = load_meta_edited(name, edit).expect_err(name);
+        match &e {
+            MotionError::Invalid { channel, index: 0, field, reason, .. } => {
+                assert_eq!((channel.as_str(), field.as_str()), ("/motion/meta", want_field), "{name}: {e}");
+                assert!(reason.contains(want_text), "{name}: {e}");
+            }
+            e => panic!("{name}: {e}"),
+        }
+    };
+    invalid("rate_zero.mcap", &|v| v["chair_force_rate_n_s"] = 0.0.into(), "chair_force_rate_n_s", "must be > 0");
+    invalid("rate_neg.mcap", &|v| v["chair_force_rate_n_s"] = (-889.8).into(), "chair_force_rate_n_s", "must be > 0");
+    invalid(
+        "final_unknown.mcap",
+        &|v| v["final_com_polygon"] = "sp_between_feet".into(),
+        "final_com_polygon",
+        "unknown support polygon `sp_between_feet` (known: sp_both, sp_both_opt, sp_feet, sp_feet_opt, sp_feet_ss)",
+    );
+    invalid(
+        "final_empty.mcap",
+        &|v| v["final_com_polygon"] = "".into(),
+        "final_com_polygon",
+        "unknown support polygon",
+    );
+    invalid(
+        "sp_feet_ss_cw.mcap",
+        &|v| v["support_polygons"]["sp_feet_ss"] = serde_json::json!([[0, 0], [0, 1], [1, 1], [1, 0]]),
+        "support_polygons.sp_feet_ss[1]",
+        "counter-clockwise",
+    );
+    invalid(
+        "sp_feet_ss_two.mcap",
+        &|v| v["support_polygons"]["sp_feet_ss"] = serde_json::json!([[0, 0], [1, 0]]),
+        "support_polygons.sp_feet_ss",
+        "at least 3 vertices",
+    );
+    let e = load_edited("rate_nan.mcap", |c| set_token(c, "/motion/meta", 0, "/chair_force_rate_n_s", "NaN"))
+        .expect_err("nan");
+    assert!(matches!(&e, MotionError::NonFinite { field, .. } if field == "chair_force_rate_n_s"), "{e}");
 }
 
 #[test]

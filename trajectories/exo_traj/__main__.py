@@ -1,0 +1,154 @@
+"""Command line of exo_traj.
+
+    python -m exo_traj optimise chair-to-stand --user nominal --chair-height 0.6 \\
+        --out trajectories/chair_to_stand.mcap
+    python -m exo_traj optimise chair-to-crouch-to-stand --out trajectories/chair_to_crouch_to_stand.mcap
+    python -m exo_traj report trajectories/chair_to_stand.mcap ... --out trajectories \\
+        [--notes trajectories/report_notes.md]
+
+`optimise` solves the motion's NLP (transcription.py, motions.py), designs its virtual
+constraints and Bezier fits and writes the MCAP motion file (trajectories/README.md).
+Exit status 0 on success, 1 when IPOPT fails or the input is invalid, 2 on a usage error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys
+import time
+from pathlib import Path
+
+from . import motion_file, motions, pipeline, poses, report
+from .coordinates import ACTUATED_JOINTS
+from .transcription import ROOT, HybridProblem, Settings
+from .virtual_constraints import make_shaping
+
+
+def _users() -> dict:
+    """Table 1's users, as assets/generate.py writes them: name -> (URDF, mass kg, height m)."""
+    spec = importlib.util.spec_from_file_location("exo_assets_generate", ROOT / "assets" / "generate.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    users = {}
+    for stem, _, mass, height in gen.USERS:
+        key = stem.removeprefix("exo_")
+        users[key] = (ROOT / "assets" / "urdf" / f"{stem}.urdf", mass, height)
+    return users
+
+
+def _knots(text: str) -> tuple[int, ...]:
+    try:
+        knots = tuple(int(k) for k in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"knots must be comma-separated integers, got {text!r}") from None
+    if any(k < 3 for k in knots):
+        raise argparse.ArgumentTypeError(f"every domain needs at least 3 knots, got {text!r}")
+    return knots
+
+
+def optimise(args) -> int:
+    users = _users()
+    if args.user not in users:
+        print(f"optimise: unknown user {args.user!r} (known: {', '.join(users)})", file=sys.stderr)
+        return 1
+    if not 0.3 <= args.chair_height <= 1.0:
+        print(f"optimise: --chair-height {args.chair_height} m is outside 0.3-1.0 m", file=sys.stderr)
+        return 1
+    urdf, mass, height = users[args.user]
+    settings = Settings(urdf=urdf, user_name=args.user, user_mass=mass, user_height=height, chair_height=args.chair_height)
+    build = motions.MOTIONS[args.motion]
+    spec = build(args.knots) if args.knots else build()
+    if len(spec.domains) != len(args.knots or spec.domains):
+        print(f"optimise: {args.motion} has {len(spec.domains)} domains, --knots gives {len(args.knots)}", file=sys.stderr)
+        return 1
+    t0 = time.perf_counter()
+    problem = HybridProblem(spec, settings)
+    bounds = [(problem.limits["joints"][j]["opt_lower_rad"], problem.limits["joints"][j]["opt_upper_rad"]) for j in ACTUATED_JOINTS]
+    seated = poses.seated(problem.dyn, settings.chair_height, bounds)
+    standing = poses.standing(problem.dyn, bounds)
+    try:
+        out = problem.solve(seated, standing, print_level=args.print_level)
+    except RuntimeError as err:
+        print(f"optimise: IPOPT failed on {args.motion}: {err}", file=sys.stderr)
+        return 1
+    motion = pipeline.motion_dict(problem, out, make_shaping(problem.dyn, quadratic=args.outputs))
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    motion_file.write_motion(args.out, motion)
+    total = time.perf_counter() - t0
+    durations = ", ".join(f"{d} {out[d]['T']:.2f} s" for d in out["domains"])
+    print(
+        f"{args.motion}: {out['status']}, {out['iterations']} iterations, IPOPT {out['solve_time_s']:.1f} s, "
+        f"total {total:.1f} s; objective {out['objective']:.4f}; {durations} -> {args.out}"
+    )
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m exo_traj", description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    opt = sub.add_parser("optimise", help="solve a nominal motion and write its MCAP file")
+    opt.add_argument("motion", choices=sorted(motions.MOTIONS))
+    opt.add_argument("--user", default="nominal", help="nominal, user1, user2 or user3 (Table 1)")
+    opt.add_argument("--chair-height", type=float, default=0.6, help="m (default 0.6)")
+    opt.add_argument("--knots", type=_knots, default=None, help="knots per domain, e.g. 11,26 (default: the motion's)")
+    opt.add_argument("--out", type=Path, required=True, help="MCAP file to write")
+    opt.add_argument(
+        "--outputs",
+        choices=["linear", "moving"],
+        default="linear",
+        help="virtual constraints h0 = H0 q, or with quadratic terms on the moving coordinates when standing",
+    )
+    opt.add_argument("--print-level", type=int, default=0, help="IPOPT print level (0-12)")
+    rep = sub.add_parser("report", help="write REPORT.md and plots of motion files")
+    rep.add_argument("motions", nargs="+", type=Path, help="motion MCAP files")
+    rep.add_argument("--out", type=Path, required=True, help="directory of REPORT.md and plots/")
+    rep.add_argument("--notes", type=Path, default=NOTES, help=f"markdown notes (default {NOTES.relative_to(ROOT)})")
+    args = parser.parse_args(argv)
+    if args.command == "optimise":
+        return optimise(args)
+    return write_report(args)
+
+
+NOTES = ROOT / "trajectories" / "report_notes.md"
+
+
+def read_notes(path: Path) -> dict:
+    """The notes file: free text before the first `## ` heading is dropped; a `## benchmark`
+    section becomes the report's benchmark section, any other `## <motion name>` section
+    the notes of that motion."""
+    notes, bench, key, lines = {}, None, None, []
+
+    def flush():
+        nonlocal bench
+        if key == "benchmark":
+            bench = "\n".join(lines).strip()
+        elif key is not None:
+            notes[key] = "\n".join(lines).strip()
+
+    for line in path.read_text().splitlines():
+        if line.startswith("## "):
+            flush()
+            key, lines = line[3:].strip(), []
+        else:
+            lines.append(line)
+    flush()
+    return {"notes": notes, "benchmark": bench}
+
+
+def write_report(args) -> int:
+    """REPORT.md with the notes and each motion's domain-duration bounds (motions.py)."""
+    try:
+        extra = read_notes(args.notes) if args.notes.exists() else {}
+        extra["durations_bounds"] = {
+            spec.name: {d.name: list(d.duration) for d in spec.domains} for spec in (build() for build in motions.MOTIONS.values())
+        }
+        print(report.write_report(args.motions, args.out, extra))
+    except (FileNotFoundError, motion_file.MotionFileError) as err:
+        print(f"report: {err}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
