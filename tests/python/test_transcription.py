@@ -101,6 +101,7 @@ def test_path_bounds(coarse_solutions, name):
             assert np.all(np.abs(u) <= tmax * (1 + REL)), (spec.name, k)  # u in units of Table 8
             assert abs(q[9] - q[15]) < 1e-12 and np.all(np.abs(u[:6] - u[6:]) <= 1.0)  # Table 10
             assert q[9] >= np.radians(15) - SLACK  # Table 10, minimum knee
+            assert np.radians(-660) - SLACK <= d["a"][4, k] <= np.radians(494) + SLACK  # comfort band
             if spec.knee_rate_bounded:
                 assert np.radians(-240) - SLACK <= v[9] <= SLACK, (spec.name, k, v[9])
             for base in (0, 6):  # eq. 9-11 on each foot, Fz >= 0

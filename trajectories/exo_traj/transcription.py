@@ -21,6 +21,7 @@ free duration; the feet placement and the chair point are decision variables too
 - Where an equality pins a quantity at the edge of an inequality (chair force at the guard,
   user force where it must vanish, the final knee of 15 deg), the inequality is left out at
   that knot: both together violate LICQ and stall IPOPT.
+- The torso pitch acceleration stays in the comfort band of Section V-1 (-660 / 494 deg/s^2).
 - The trapezoidal rule is second order and cheap, and its knots are exactly what the MCAP file
   stores (feedforward linear between knots).
 """
@@ -43,6 +44,7 @@ KNEE = 9  # the left knee; the right one (15) mirrors it
 PITCH = 4
 KNEE_MIN = np.radians(15)  # Table 10
 KNEE_RATE_MIN = np.radians(-240)  # Table 10
+PITCH_ACC_BAND = np.radians([-660.0, 494.0])  # the nominal user's comfort band (Section V-1)
 # The sagittal half of the symmetric motion: base x, z, pitch and the left leg.
 REDUCED = [0, 2, 4, 6, 7, 8, 9, 10, 11]
 # With both soles flat, the sagittal half has 9 - 6 = 3 free coordinates: torso pitch, hip
@@ -261,6 +263,8 @@ class HybridProblem:
                     o.subject_to(cs.vertcat(p[0], p[2]) == cs.vertcat(chair[0], chair[2]))
                 zeta_zero = (first and k == 0) or (ds.user_force_zero_at_end and k == n - 1) or at_rest_end
                 self._path_constraints(ds, qk, vk, u[:, k], zr[:, k], g[:, k], z[:, k], polys, k, zeta_zero, at_rest_end)
+                if not (first and k == 0):  # a = 0 there
+                    o.subject_to(o.bounded(PITCH_ACC_BAND[0], ak[PITCH], PITCH_ACC_BAND[1]))
                 if k < n - 1:
                     o.subject_to(qr[:, k + 1] == qr[:, k] + h / 2 * (vr[:, k] + vr[:, k + 1]))
                     o.subject_to(vr[:, k + 1] == vr[:, k] + h / 2 * (ar[:, k] + ar[:, k + 1]))
