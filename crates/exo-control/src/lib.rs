@@ -19,5 +19,9 @@ pub mod motion;
 #[cfg(feature = "std")]
 pub mod qp;
 
+// The controllers solve their QPs with `qp`, so they need std too.
+#[cfg(feature = "std")]
+pub mod controller;
+
 #[cfg(feature = "std")]
 pub use motion::{Motion, MotionError};

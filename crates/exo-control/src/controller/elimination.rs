@@ -1,0 +1,298 @@
+//! The contact wrenches and the accelerations as affine functions of x = [u; zeta]: DESIGN.md's
+//! corrected eq. 33.
+//!
+//! With eq. 1, D qddot + h = B u + J_ext^T zeta + J^T Gamma (h = C qdot + G), and the contacts
+//! held, J qddot + Jdot qdot = 0 (eq. 2), D^-1 by Cholesky and chi = (J D^-1 J^T)^-1:
+//!
+//! ```text
+//! tau(x)   = B u + J_ext^T zeta - h
+//! Gamma(x) = -chi [J D^-1 tau(x) + Jdot qdot]        = G0 + Gx x
+//! qddot(x) = D^-1 [tau(x) + J^T Gamma(x)]            = a0 + Ax x
+//! ```
+//!
+//! so `G0 = chi (J D^-1 h - Jdot qdot)`, `Gx = -chi J D^-1 [B, J_ext^T]`,
+//! `a0 = -D^-1 h + D^-1 J^T G0`, `Ax = D^-1 [B, J_ext^T] + D^-1 J^T Gx`.
+//! (The paper's b_eq writes `J^T chi J qdot` for `J^T chi Jdot qdot`; see DESIGN.md.)
+//!
+//! Contacts, rows in Gamma order: a foot is its sole frame's 6 rows (`[linear; angular]`, world
+//! axes, at `r_sole` / `l_sole`), the chair the 3 linear rows of `sitting_point`. The user force
+//! zeta is in torso axes at `torso_top`: its generalised force is J_top^T R zeta with J_top the
+//! linear rows of the frame's Jacobian and R = Rz(yaw) Ry(pitch) Rx(roll) the torso's rotation,
+//! so J_ext = R^T J_top.
+//!
+//! All matrices are fixed-size (nalgebra stack matrices): the contact rows are padded to
+//! [`NC_MAX`] = 15 with zero rows (and the padded block of J D^-1 J^T with the identity, so the
+//! padded Gamma entries are exactly zero). Allocation-free after [`ContactElimination::new`].
+
+use exo_dynamics::{crba, frame_jacobian, frame_jdot_qdot, frame_placement, nonlinear_effects, Data, FrameId, Model};
+use nalgebra::{Cholesky, DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3};
+
+use super::error::{check_finite, ControlError};
+use crate::motion::Contact;
+
+/// Generalised velocities of the exo model (columns of every Jacobian).
+pub const NV: usize = 18;
+/// Actuated joints: torques u.
+pub const NU: usize = 12;
+/// QP variables x = [u (12); zeta (3)].
+pub const NX: usize = NU + 3;
+/// The most contact constraints: both feet (6 each) and the chair (3).
+pub const NC_MAX: usize = 15;
+
+/// Frame names the controller looks up in the model.
+const R_SOLE: &str = "r_sole";
+const L_SOLE: &str = "l_sole";
+const SITTING_POINT: &str = "sitting_point";
+const TORSO_TOP: &str = "torso_top";
+
+/// One contact of the domain: what it is, its frame and its first row in Gamma.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    contact: Contact,
+    frame: FrameId,
+    offset: usize,
+}
+
+/// The dynamics terms of one domain at (q, qdot) and the affine maps x -> Gamma(x), x -> qddot(x)
+/// (module docs). Built once per domain ([`ContactElimination::new`], which allocates the
+/// dynamics [`Data`]); [`ContactElimination::update`] allocates nothing.
+#[derive(Debug, Clone)]
+pub struct ContactElimination {
+    data: Data,
+    slots: [Slot; 3],
+    n_contacts: usize,
+    nc: usize,
+    torso_top: FrameId,
+    /// D(q), 18 x 18.
+    d: SMatrix<f64, NV, NV>,
+    /// h = C(q, qdot) qdot + G(q).
+    h: SVector<f64, NV>,
+    /// J (nc rows, padded with zeros to 15).
+    j: SMatrix<f64, NC_MAX, NV>,
+    /// Jdot qdot (nc, padded).
+    jdot_qdot: SVector<f64, NC_MAX>,
+    /// J_ext = R^T J_top (3 x 18): J_ext^T zeta is the user force's generalised force.
+    j_ext: SMatrix<f64, 3, NV>,
+    rotation: Matrix3<f64>,
+    positions: [Vector3<f64>; 3],
+    top: Vector3<f64>,
+    g0: SVector<f64, NC_MAX>,
+    gx: SMatrix<f64, NC_MAX, NX>,
+    a0: SVector<f64, NV>,
+    ax: SMatrix<f64, NV, NX>,
+    /// Scratch for one frame Jacobian (column-major 6 x 18).
+    frame_jac: SMatrix<f64, 6, NV>,
+}
+
+impl ContactElimination {
+    /// The elimination for a domain with `contacts` (Gamma order: right foot, left foot, then
+    /// optionally the chair; each at most once) on the 18-coordinate exo `model`.
+    pub fn new(model: &Model, contacts: &[Contact]) -> Result<Self, ControlError> {
+        if model.nv() != NV || model.nq() != NV {
+            return Err(ControlError::ModelDof { got: model.nv() });
+        }
+        model.check_joint_order(&exo_dynamics::EXO_JOINT_ORDER)?;
+        let frame = |name: &'static str| model.frame_id(name).ok_or(ControlError::MissingFrame { name });
+        let torso_top = frame(TORSO_TOP)?;
+        let expected = [Contact::RightFoot, Contact::LeftFoot, Contact::Chair];
+        if contacts.len() < 2 || contacts.len() > 3 {
+            return Err(ControlError::Contacts { problem: "a domain needs both feet, and at most the chair besides" });
+        }
+        if contacts.iter().zip(expected).any(|(&c, e)| c != e) {
+            return Err(ControlError::Contacts { problem: "not in Gamma order [right_foot, left_foot, chair]" });
+        }
+        let placeholder = Slot { contact: Contact::RightFoot, frame: torso_top, offset: 0 };
+        let mut slots = [placeholder; 3];
+        let mut offset = 0;
+        for (k, &contact) in contacts.iter().enumerate() {
+            let name = match contact {
+                Contact::RightFoot => R_SOLE,
+                Contact::LeftFoot => L_SOLE,
+                Contact::Chair => SITTING_POINT,
+            };
+            slots[k] = Slot { contact, frame: frame(name)?, offset };
+            offset += contact.dim();
+        }
+        Ok(ContactElimination {
+            data: Data::new(model),
+            slots,
+            n_contacts: contacts.len(),
+            nc: offset,
+            torso_top,
+            d: SMatrix::zeros(),
+            h: SVector::zeros(),
+            j: SMatrix::zeros(),
+            jdot_qdot: SVector::zeros(),
+            j_ext: SMatrix::zeros(),
+            rotation: Matrix3::identity(),
+            positions: [Vector3::zeros(); 3],
+            top: Vector3::zeros(),
+            g0: SVector::zeros(),
+            gx: SMatrix::zeros(),
+            a0: SVector::zeros(),
+            ax: SMatrix::zeros(),
+            frame_jac: SMatrix::zeros(),
+        })
+    }
+
+    /// Computes every term at (q, qdot) (18 finite entries each). Allocation-free. On error the
+    /// terms are partly updated and must not be used.
+    pub fn update(&mut self, model: &Model, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
+        check_finite("q", q, NV)?;
+        check_finite("qdot", qdot, NV)?;
+        self.d.copy_from(crba(model, &mut self.data, q)?);
+        self.h.copy_from(nonlinear_effects(model, &mut self.data, q, qdot)?);
+        self.j.fill(0.0);
+        self.jdot_qdot.fill(0.0);
+        for k in 0..self.n_contacts {
+            let Slot { contact, frame, offset } = self.slots[k];
+            let rows = contact.dim();
+            frame_jacobian(model, &mut self.data, q, frame, &mut jac_view(&mut self.frame_jac))?;
+            let acc = frame_jdot_qdot(model, &mut self.data, q, qdot, frame)?;
+            for r in 0..rows {
+                for c in 0..NV {
+                    self.j[(offset + r, c)] = self.frame_jac[(r, c)];
+                }
+                self.jdot_qdot[offset + r] = acc[r];
+            }
+            self.positions[k] = frame_placement(model, &mut self.data, q, frame)?.translation;
+        }
+        frame_jacobian(model, &mut self.data, q, self.torso_top, &mut jac_view(&mut self.frame_jac))?;
+        self.top = frame_placement(model, &mut self.data, q, self.torso_top)?.translation;
+        self.rotation = torso_rotation(q[3], q[4], q[5]);
+        let j_top = self.frame_jac.fixed_rows::<3>(0);
+        self.j_ext = self.rotation.transpose() * j_top;
+        self.eliminate()
+    }
+
+    /// G0, Gx, a0, Ax from D, h, J, Jdot qdot, J_ext (module docs).
+    fn eliminate(&mut self) -> Result<(), ControlError> {
+        let chol_d = Cholesky::new(self.d).ok_or(ControlError::NotPositiveDefinite { matrix: "D" })?;
+        // [B, J_ext^T]: the generalised forces of x.
+        let mut tau_x = SMatrix::<f64, NV, NX>::zeros();
+        for i in 0..NU {
+            tau_x[(NV - NU + i, i)] = 1.0;
+        }
+        for c in 0..3 {
+            for r in 0..NV {
+                tau_x[(r, NU + c)] = self.j_ext[(c, r)];
+            }
+        }
+        let dinv_jt: SMatrix<f64, NV, NC_MAX> = chol_d.solve(&self.j.transpose());
+        let dinv_tx: SMatrix<f64, NV, NX> = chol_d.solve(&tau_x);
+        let dinv_h: SVector<f64, NV> = chol_d.solve(&self.h);
+        let mut m: SMatrix<f64, NC_MAX, NC_MAX> = self.j * dinv_jt;
+        for i in self.nc..NC_MAX {
+            m[(i, i)] = 1.0;
+        }
+        let chol_m = Cholesky::new(m).ok_or(ControlError::NotPositiveDefinite { matrix: "J D^-1 J^T" })?;
+        self.gx = -chol_m.solve(&(self.j * dinv_tx));
+        self.g0 = chol_m.solve(&(self.j * dinv_h - self.jdot_qdot));
+        self.ax = dinv_tx + dinv_jt * self.gx;
+        self.a0 = dinv_jt * self.g0 - dinv_h;
+        Ok(())
+    }
+
+    /// Number of contact constraints nc (15 sitting, 12 standing).
+    pub fn nc(&self) -> usize {
+        self.nc
+    }
+
+    /// The contacts, in Gamma order.
+    pub fn contacts(&self) -> impl ExactSizeIterator<Item = Contact> + '_ {
+        self.slots[..self.n_contacts].iter().map(|s| s.contact)
+    }
+
+    /// Contact `k`'s first row in Gamma, its dimension and its frame's world position.
+    pub fn contact(&self, k: usize) -> Option<(Contact, usize, Vector3<f64>)> {
+        (k < self.n_contacts).then(|| (self.slots[k].contact, self.slots[k].offset, self.positions[k]))
+    }
+
+    /// D(q) (18 x 18).
+    pub fn mass_matrix(&self) -> &SMatrix<f64, NV, NV> {
+        &self.d
+    }
+
+    /// h = C(q, qdot) qdot + G(q).
+    pub fn nonlinear_effects(&self) -> &SVector<f64, NV> {
+        &self.h
+    }
+
+    /// J (nc rows, padded with zero rows to 15).
+    pub fn contact_jacobian(&self) -> &SMatrix<f64, NC_MAX, NV> {
+        &self.j
+    }
+
+    /// Jdot qdot of the contacts (nc, padded with zeros).
+    pub fn contact_jdot_qdot(&self) -> &SVector<f64, NC_MAX> {
+        &self.jdot_qdot
+    }
+
+    /// J_ext = R^T J_top (3 x 18): the user force zeta (torso axes) acts as J_ext^T zeta.
+    pub fn user_force_jacobian(&self) -> &SMatrix<f64, 3, NV> {
+        &self.j_ext
+    }
+
+    /// The torso's rotation R = Rz(yaw) Ry(pitch) Rx(roll): zeta_world = R zeta.
+    pub fn torso_rotation(&self) -> &Matrix3<f64> {
+        &self.rotation
+    }
+
+    /// World position of `torso_top` (where zeta acts).
+    pub fn torso_top_position(&self) -> &Vector3<f64> {
+        &self.top
+    }
+
+    /// G0: the wrenches at x = 0 (nc, padded with zeros).
+    pub fn gamma0(&self) -> &SVector<f64, NC_MAX> {
+        &self.g0
+    }
+
+    /// Gx = dGamma/dx (nc x 15, padded with zero rows).
+    pub fn gamma_x(&self) -> &SMatrix<f64, NC_MAX, NX> {
+        &self.gx
+    }
+
+    /// a0: the accelerations at x = 0.
+    pub fn qddot0(&self) -> &SVector<f64, NV> {
+        &self.a0
+    }
+
+    /// Ax = dqddot/dx (18 x 15).
+    pub fn qddot_x(&self) -> &SMatrix<f64, NV, NX> {
+        &self.ax
+    }
+
+    /// Gamma(x) = G0 + Gx x.
+    pub fn gamma(&self, x: &SVector<f64, NX>) -> SVector<f64, NC_MAX> {
+        self.g0 + self.gx * x
+    }
+
+    /// qddot(x) = a0 + Ax x.
+    pub fn qddot(&self, x: &SVector<f64, NX>) -> SVector<f64, NV> {
+        self.a0 + self.ax * x
+    }
+}
+
+/// A dynamic view of a 6 x 18 stack matrix, for exo-dynamics' Jacobian writers.
+fn jac_view(m: &mut SMatrix<f64, 6, NV>) -> DMatrixViewMut<'_, f64> {
+    DMatrixViewMut::from_slice(m.as_mut_slice(), 6, NV)
+}
+
+/// R = Rz(yaw) Ry(pitch) Rx(roll) (the base's ZYX Euler angles, q[3..6]).
+pub(crate) fn torso_rotation(yaw: f64, pitch: f64, roll: f64) -> Matrix3<f64> {
+    let (sy, cy) = yaw.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sr, cr) = roll.sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
