@@ -148,7 +148,7 @@ class HybridProblem:
         self.weight = self.mass * GRAVITY
         self.user_weight = s.user_mass * GRAVITY
         self.sole = self.limits["sole"]
-        self._frames = {n: self.dyn.frame(n) for n in ("l_sole", "sitting_point", "torso_top")}
+        self._frames = {n: self.dyn.frame(n) for n in ("l_sole", "r_sole", "sitting_point", "torso_top")}
         self.domains = {}
         self._build()
 
@@ -163,9 +163,9 @@ class HybridProblem:
         return self._frames[name][1](q) @ a + self._frames[name][2](q, v)
 
     def _contact_jacobian(self, q, sitting):
-        # The right sole's Jacobian is the mirror of the left's; exact, but cheaper to build
-        # from its own frame.
-        rows = [self.dyn.frame("r_sole")[1](q), self._jac("l_sole", q)]
+        """J of eq. 1 in Gamma order (both soles: the right foot's wrench, the mirror of the
+        left's, enters the left-half rows of eq. 1 too)."""
+        rows = [self._jac("r_sole", q), self._jac("l_sole", q)]
         if sitting:
             rows.append(self._jac("sitting_point", q)[:3, :])
         return cs.vertcat(*rows)
@@ -245,10 +245,9 @@ class HybridProblem:
                 residual = self.dyn.mass_matrix(qk) @ ak + self.dyn.bias(qk, vk) - bu - j.T @ g[:, k] - j_ext.T @ z[:, k]
                 o.subject_to(residual[REDUCED] / self.weight == 0)
                 # eq. 2 at acceleration level; the left sole and the chair's x and z stand for
-                # all contacts by symmetry.
-                # At the first knot v = a = 0 already implies it (stating it again would
-                # violate LICQ); the last knot is at rest in the free coordinates only
-                # (_domain_constraints) and the contacts give the rest.
+                # all contacts by symmetry. Not at the first knot, where v = a = 0 implies it
+                # (stating it again would violate LICQ); the last knot is at rest in the free
+                # coordinates only (_domain_constraints) and these rows give the rest.
                 at_rest_end = last_domain and k == n - 1
                 if not (first and k == 0):
                     o.subject_to(self._acc("l_sole", qk, vk, ak) == 0)
@@ -338,14 +337,13 @@ class HybridProblem:
         o, s, lim = self.opti, self.s, self.limits["joints"]
         sitting = ds.sitting
         # Tables 7, 8 and 10 (torque difference: 0 <= 1 N m by symmetry).
-        # A domain's first knot is the previous domain's last: its joint bounds are stated
-        # there already (twice, they would violate LICQ where active).
+        # A domain's first knot is the previous domain's last, with the same torques and user
+        # force: their bounds are stated there already (twice, they would violate LICQ where
+        # active).
         repeated = k == 0 and ds is not self.spec.domains[0]
-        for j, jn in enumerate(ACTUATED_JOINTS[:6]):  # the right leg equals the left
+        for j, jn in enumerate(ACTUATED_JOINTS[:6] if not repeated else ()):  # right = left
             lo, hi = lim[jn]["opt_lower_rad"], lim[jn]["opt_upper_rad"]
-            if repeated:
-                pass
-            elif "knee" in jn and ds.knee_rate_bounded:
+            if "knee" in jn and ds.knee_rate_bounded:
                 # A non-increasing knee ending at 15 deg stays >= 15 deg: stating the minimum
                 # too would make it and the rate bound both active wherever the knee rests.
                 o.subject_to(q[6 + j] <= hi)
@@ -356,7 +354,7 @@ class HybridProblem:
         if ds.knee_rate_bounded and not at_rest_end:  # at the end v = 0 already
             o.subject_to(o.bounded(KNEE_RATE_MIN, v[KNEE], 0))
         # User force in the spatial frame (Tables 9-11): y zero, x and z in [0, TW_user].
-        if ds.user_force:
+        if ds.user_force and not repeated:
             if zeta_zero:
                 o.subject_to(zr == 0)
             else:
