@@ -2,12 +2,8 @@
 //! the CoM-based fixed sets on the nominal model, the Bezier h_d(t), the tracking error, and a
 //! re-anchoring, and their error paths.
 //!
-//! A counting global allocator wraps `System`; the count is per thread (a `const` thread-local
-//! `Cell`), so tests on other threads cannot disturb a measurement.
+//! Counted by the shared counting allocator of tests/common (per thread).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::hint::black_box;
 use std::path::Path;
 
 use exo_control::bezier::{BezierOutputs, Reanchor};
@@ -17,42 +13,8 @@ use exo_control::outputs::{
     DesiredOutputs, OutputSet, OutputTerms, QuadraticTerm, TrackingError, TrackingGains, VirtualConstraints, NQ,
 };
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations<R>(f: impl FnOnce() -> R) -> usize {
-    let before = ALLOCS.with(Cell::get);
-    black_box(f());
-    ALLOCS.with(Cell::get) - before
-}
+mod common;
+use common::allocations;
 
 #[test]
 fn a_tick_of_the_outputs_layer_allocates_nothing() {

@@ -5,60 +5,16 @@
 //! (one nonzero each) and 26 rows over 6 variables each, values from a hash of (entry, tick)
 //! around a known interior point, so every tick is feasible and several bounds are active.
 //!
-//! A counting global allocator wraps `System`; the count is per thread (a `const`
-//! thread-local `Cell`: no allocation, no destructor), so tests on other threads cannot
-//! disturb a measurement.
+//! Counted by the shared counting allocator of tests/common (per thread).
 #![cfg(feature = "std")]
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
 use exo_control::qp::{Qp, QpData, QpError, QpPattern, QpSettings, QpStatus};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 use std::hint::black_box;
 
-// ---------------------------------------------------------------- counting allocator
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-    static LAST_SIZE: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump(size: usize) {
-    // `try_with`: never panic inside the allocator, even during thread teardown.
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-    let _ = LAST_SIZE.try_with(|c| c.set(size));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump(layout.size());
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump(layout.size());
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump(new_size);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// The number of allocations this thread makes while running `f`.
-fn allocations<R>(f: impl FnOnce() -> R) -> usize {
-    let before = ALLOCS.with(Cell::get);
-    black_box(f());
-    ALLOCS.with(Cell::get) - before
-}
+mod common;
+use common::allocations;
 
 // ---------------------------------------------------------------- the fixture
 
@@ -318,7 +274,7 @@ fn a_solve_allocates_no_more_than_a_bare_clarabel_solve() {
     bare.solve();
     bare.solve();
     let bare_counts: Vec<usize> = (0..8).map(|_| allocations(|| bare.solve())).collect();
-    let bare_size = LAST_SIZE.with(Cell::get);
+    let bare_size = common::last_allocation_size();
 
     let mut qp = Qp::new(&pattern(), &ticks[0].data(), &QpSettings::default()).unwrap();
     qp.solve().unwrap();

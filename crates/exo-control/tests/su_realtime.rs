@@ -3,12 +3,9 @@
 //! the one Clarabel 0.11.1's `solve()` makes per call for its timers (two on a solver's first
 //! solve; see the `qp` module docs and tests/qp_realtime.rs). The error paths make none.
 //!
-//! A counting global allocator wraps `System`, per thread (a `const` thread-local `Cell`).
+//! Counted by the shared counting allocator of tests/common.
 #![cfg(feature = "std")]
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 use exo_control::controller::{SuDomain, SuSettings};
@@ -16,43 +13,8 @@ use exo_control::motion::Motion;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
 
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn bump() {
-    // `try_with`: never panic inside the allocator, even during thread teardown.
-    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations<R>(f: impl FnOnce() -> R) -> usize {
-    let before = ALLOCS.with(Cell::get);
-    black_box(f());
-    ALLOCS.with(Cell::get) - before
-}
+mod common;
+use common::allocations;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
