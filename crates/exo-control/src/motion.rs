@@ -585,18 +585,8 @@ pub struct Knot {
     pub com: [f64; 3],
 }
 
-/// One quadratic term of h0: `h0[row] += coef * q[i] * q[j]`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct QuadraticTerm {
-    /// Output index.
-    pub row: usize,
-    /// First coordinate index.
-    pub i: usize,
-    /// Second coordinate index.
-    pub j: usize,
-    /// Coefficient.
-    pub coef: f64,
-}
+/// One quadratic term of h0 (the outputs layer's type, shared).
+pub use crate::outputs::QuadraticTerm;
 
 /// Virtual constraints `h0(q) = H0 q + quadratic terms` (eq. 29) of a domain.
 #[derive(Debug, Clone, PartialEq)]

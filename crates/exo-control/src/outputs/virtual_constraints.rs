@@ -12,8 +12,8 @@ use super::{check_state, OutputError, OutputTerms, MAX_OUTPUTS, NQ};
 /// merged, so no valid input exceeds it.
 pub const MAX_QUADRATIC_TERMS: usize = MAX_OUTPUTS * NQ * (NQ + 1) / 2;
 
-/// One quadratic term of h0: `h0[row] += coef * q[i] * q[j]` (the real-time twin of the motion
-/// file's `motion::QuadraticTerm`).
+/// One quadratic term of h0: `h0[row] += coef * q[i] * q[j]` (also the motion file's,
+/// `motion::QuadraticTerm`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QuadraticTerm {
     /// Output row (< ny).
@@ -126,9 +126,7 @@ impl VirtualConstraints {
     /// The virtual constraints of a motion file (`/motion/<domain>/virtual_constraints`).
     #[cfg(feature = "std")]
     pub fn from_motion(vc: &crate::motion::VirtualConstraints) -> Result<Self, OutputError> {
-        let terms: std::vec::Vec<QuadraticTerm> =
-            vc.quadratic.iter().map(|t| QuadraticTerm { row: t.row, i: t.i, j: t.j, coef: t.coef }).collect();
-        Self::new(&vc.h0, &terms)
+        Self::new(&vc.h0, &vc.quadratic)
     }
 
     /// The virtual constraints of a loaded domain.
