@@ -8,7 +8,7 @@
 mod plant_common;
 
 use exo_sim::plant::{ContactSet, Inputs, PlantSettings};
-use plant_common::{idx, nominal, seated, standing, static_torques};
+use plant_common::{nominal, seated_lift_off, standing, static_torques};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::hint::black_box;
@@ -90,14 +90,7 @@ fn stepping_standing_allocates_nothing() {
 
 #[test]
 fn sitting_through_the_lift_off_allocates_nothing() {
-    let mut p = nominal(PlantSettings::default());
-    let q = seated(p.model());
-    p.set_state(&q, &[0.0; 18], 0.0).unwrap();
-    p.set_contacts(ContactSet::Sitting).unwrap();
-    let (mut u, _) = static_torques(&p, &q, ContactSet::Sitting, Some(30.0));
-    for hip in ["l_hip_sagittal", "r_hip_sagittal"] {
-        u[idx(p.model(), hip) - 6] += 5.0;
-    }
+    let (mut p, u) = seated_lift_off(PlantSettings::default());
     let zeta = [0.0; 3];
     let mut lifted = false;
     let used = allocations(|| {

@@ -9,20 +9,7 @@
 mod plant_common;
 
 use exo_sim::plant::{ContactSet, Inputs, LiftOff, Plant, PlantSettings};
-use plant_common::{idx, nominal, seated, static_torques};
-
-/// The seated plant and its lift-off torques.
-fn setup(settings: PlantSettings) -> (Plant, Vec<f64>) {
-    let mut p = nominal(settings);
-    let q = seated(p.model());
-    p.set_state(&q, &[0.0; 18], 0.0).unwrap();
-    p.set_contacts(ContactSet::Sitting).unwrap();
-    let (mut u, _) = static_torques(&p, &q, ContactSet::Sitting, Some(30.0));
-    for hip in ["l_hip_sagittal", "r_hip_sagittal"] {
-        u[idx(p.model(), hip) - 6] += 5.0;
-    }
-    (p, u)
-}
+use plant_common::{idx, seated_lift_off};
 
 /// The chair's vertical force after advancing a copy of `before` (sitting, guard off) by
 /// `duration` in substeps of at most `h_max`.
@@ -36,7 +23,7 @@ fn chair_fz_after(before: &Plant, u: &[f64], duration: f64) -> f64 {
 
 #[test]
 fn lift_off_is_located_within_a_step_to_1e_6_s() {
-    let (mut p, u) = setup(PlantSettings::default());
+    let (mut p, u) = seated_lift_off(PlantSettings::default());
     let zeta = [0.0; 3];
     let fz0 = p.evaluate(&Inputs::new(&u, &zeta)).unwrap().wrenches.chair_fz();
     assert!(fz0 > 1.0, "the chair must carry load at the start: {fz0}");
@@ -85,7 +72,7 @@ fn the_event_time_does_not_depend_on_the_step() {
     // The same lift-off with 1 ms RK4 steps and with 0.25 ms ones: the located times agree
     // to the integrators' difference, far below 1e-6 s.
     let time = |substeps| {
-        let (mut p, u) = setup(PlantSettings { substeps, ..PlantSettings::default() });
+        let (mut p, u) = seated_lift_off(PlantSettings { substeps, ..PlantSettings::default() });
         let zeta = [0.0; 3];
         (0..1000).find_map(|_| p.step(&Inputs::new(&u, &zeta)).unwrap().lift_off).expect("lift-off").time
     };
@@ -98,7 +85,7 @@ fn the_event_time_does_not_depend_on_the_step() {
 fn an_input_that_unloads_the_chair_at_once_lifts_off_at_the_tick_start() {
     // A large hip torque makes the chair force negative immediately: the event is at the
     // start of the tick (where the inputs changed), exactly.
-    let (mut p, mut u) = setup(PlantSettings::default());
+    let (mut p, mut u) = seated_lift_off(PlantSettings::default());
     for hip in ["l_hip_sagittal", "r_hip_sagittal"] {
         u[idx(p.model(), hip) - 6] += 50.0;
     }
@@ -112,7 +99,7 @@ fn an_input_that_unloads_the_chair_at_once_lifts_off_at_the_tick_start() {
 
 #[test]
 fn with_the_guard_off_the_plant_stays_seated() {
-    let (mut p, u) = setup(PlantSettings { chair_guard: false, ..PlantSettings::default() });
+    let (mut p, u) = seated_lift_off(PlantSettings { chair_guard: false, ..PlantSettings::default() });
     let zeta = [0.0; 3];
     for _ in 0..500 {
         assert!(p.step(&Inputs::new(&u, &zeta)).unwrap().lift_off.is_none());

@@ -194,3 +194,17 @@ pub fn rotation_vector(r: &nalgebra::Matrix3<f64>) -> Vector3<f64> {
     }
     v * (2.0 * n.atan2(w) / n)
 }
+
+/// The seated plant (feet and chair, at rest) and torques that lift it off the chair: the
+/// static torques with 30 N left on the chair, plus 5 N m on each sagittal hip.
+pub fn seated_lift_off(settings: PlantSettings) -> (Plant, Vec<f64>) {
+    let mut p = nominal(settings);
+    let q = seated(p.model());
+    p.set_state(&q, &[0.0; 18], 0.0).unwrap();
+    p.set_contacts(ContactSet::Sitting).unwrap();
+    let (mut u, _) = static_torques(&p, &q, ContactSet::Sitting, Some(30.0));
+    for hip in ["l_hip_sagittal", "r_hip_sagittal"] {
+        u[idx(p.model(), hip) - 6] += 5.0;
+    }
+    (p, u)
+}
