@@ -1,4 +1,4 @@
-//! One tick of the SU controller (criterion): `exo_control::controller::SuDomain::step` on the
+//! One tick of the SU controller (criterion): `exo_control::controller::DomainController::step` on the
 //! committed nominal chair-to-stand, every knot of a domain in turn (dynamics terms, the wrench
 //! elimination, outputs and Bezier, QP update and Clarabel solve).
 //!
@@ -7,7 +7,7 @@
 //! budget is about (median <= 100 us, p99 <= 250 us). Figures: benches/README.md.
 
 use criterion::{criterion_group, Criterion};
-use exo_control::controller::{SuDomain, SuSettings};
+use exo_control::controller::{DomainController, DomainSettings};
 use exo_control::motion::Motion;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
@@ -22,14 +22,14 @@ fn repo(rel: &str) -> std::path::PathBuf {
 /// A knot as the controller sees it: (t, q, qdot).
 type Knot = (f64, [f64; 18], [f64; 18]);
 
-fn controllers() -> Vec<(String, SuDomain, Vec<Knot>)> {
+fn controllers() -> Vec<(String, DomainController, Vec<Knot>)> {
     let model = Model::from_urdf_file(repo("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
     let motion = Motion::load(repo("trajectories/chair_to_stand.mcap")).expect("motion");
     motion
         .domains
         .iter()
         .map(|d| {
-            let su = SuDomain::new(&model, d, &motion.meta, &SuSettings::default()).expect("controller");
+            let su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("controller");
             (d.name.clone(), su, d.knots.iter().map(|k| (k.t, k.q, k.qdot)).collect())
         })
         .collect()

@@ -1,24 +1,32 @@
-//! The QP input-output controllers of Section VI: for now the SU ("standing up") controller of
-//! one domain, eq. 33-34 ([`SuDomain`]); the SP controller and the hybrid supervisor of Fig. 5
-//! come later.
+//! The QP input-output controllers of Section VI and the hybrid supervisor of Fig. 5.
 //!
-//! One tick of [`SuDomain::step`]:
+//! - [`DomainController`]: one domain's QP, SU (eq. 33-34, tracking the Bezier with the optimal
+//!   feedforward) or SP (eq. 44, holding the set point of eq. 35), with the fallbacks.
+//! - [`Controller`]: the product API. The supervisor runs the domains of a motion in the order
+//!   of Fig. 5 (sitting, stand 1, stand 2, stopping), switching on the sensors, re-anchoring
+//!   each domain's Bezier at its start.
+//!
+//! One tick of an SU domain:
 //! 1. the dynamics terms at (q, qdot) and the wrenches eliminated as affine functions of
 //!    x = [u (12); zeta (3)] ([`ContactElimination`], DESIGN.md's corrected eq. 33);
 //! 2. the virtual constraints y, ydot against the Bezier h_d(t) and the commanded output
 //!    acceleration Y = d2h_d - Kd ydot - Kp y (eq. 17-19);
-//! 3. the reduced QP of eq. 34 over x ([`contact_rows`]: Fz >= 0, friction, torsion, ZMP in the
-//!    support polygon; torque and user-force bounds), updated in place and solved by Clarabel
+//! 3. the reduced QP over x ([`contact_rows`]: Fz >= 0, friction, torsion, ZMP in the support
+//!    polygon; torque and user-force bounds), updated in place and solved by Clarabel
 //!    ([`crate::qp`]).
 //!
-//! Everything is allocated in [`SuDomain::new`]; a tick allocates nothing of exo's own (Clarabel's
-//! `solve` makes one allocation, see [`crate::qp`]) and never panics.
+//! Everything is allocated in the constructors; a tick allocates nothing of exo's own
+//! (Clarabel's `solve` makes one allocation, see [`crate::qp`]) and never panics.
 
 pub mod contact_rows;
+mod domain;
 mod elimination;
 mod error;
-mod su;
+mod supervisor;
 
+pub use domain::{
+    support_polygon, DomainCommand, DomainController, DomainSettings, Fallback, Law, SpSettings, TABLE8_TORQUE_MAX_NM,
+};
 pub use elimination::{ContactElimination, NC_MAX, NV, NX};
 pub use error::ControlError;
-pub use su::{SuCommand, SuDomain, SuSettings, TABLE8_TORQUE_MAX_NM};
+pub use supervisor::{Command, Controller, ControllerSettings, Phase, Sensors};

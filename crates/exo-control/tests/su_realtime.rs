@@ -1,5 +1,5 @@
 //! The SU controller's tick allocates nothing of exo's own: over every knot of both domains of
-//! the committed chair-to-stand motion, `SuDomain::step` makes at most one heap allocation,
+//! the committed chair-to-stand motion, `DomainController::step` makes at most one heap allocation,
 //! the one Clarabel 0.11.1's `solve()` makes per call for its timers (two on a solver's first
 //! solve; see the `qp` module docs and tests/qp_realtime.rs). The error paths make none.
 //!
@@ -8,7 +8,7 @@
 
 use std::path::{Path, PathBuf};
 
-use exo_control::controller::{SuDomain, SuSettings};
+use exo_control::controller::{DomainController, DomainSettings};
 use exo_control::motion::Motion;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
@@ -25,7 +25,7 @@ fn a_tick_allocates_no_more_than_clarabels_solve() {
     let model = Model::from_urdf_file(repo("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
     let motion = Motion::load(repo("trajectories/chair_to_stand.mcap")).expect("motion");
     for d in &motion.domains {
-        let mut su = SuDomain::new(&model, d, &motion.meta, &SuSettings::default()).expect("new");
+        let mut su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("new");
         let mut counts = Vec::with_capacity(2 * d.knots.len());
         for pass in 0..2 {
             for k in &d.knots {

@@ -16,7 +16,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use exo_control::controller::{ControlError, SuDomain, SuSettings};
+use exo_control::controller::{ControlError, DomainController, DomainSettings};
 use exo_control::motion::Motion;
 use exo_control::outputs::{OutputTerms, VirtualConstraints};
 use exo_control::qp::{QpSettings, QpStatus};
@@ -49,9 +49,9 @@ struct Replay {
     step_us: f64,
 }
 
-fn replay(model: &Model, motion: &Motion, name: &str, exact: bool, settings: &SuSettings) -> Replay {
+fn replay(model: &Model, motion: &Motion, name: &str, exact: bool, settings: &DomainSettings) -> Replay {
     let domain = motion.domain(name).expect("domain");
-    let mut su = SuDomain::new(model, domain, &motion.meta, settings).expect("SuDomain::new");
+    let mut su = DomainController::su(model, domain, &motion.meta, None, settings).expect("DomainController::new");
     let vc = VirtualConstraints::from_domain(domain).expect("vc");
     let mut terms = OutputTerms::new();
     let u_scale = domain.knots.iter().flat_map(|k| k.u).fold(0.0f64, |m, v| m.max(v.abs()));
@@ -94,7 +94,7 @@ fn replay(model: &Model, motion: &Motion, name: &str, exact: bool, settings: &Su
     r
 }
 
-fn report(label: &str, motion: &Motion, exact: bool, settings: &SuSettings, model: &Model) -> Vec<(String, Replay)> {
+fn report(label: &str, motion: &Motion, exact: bool, settings: &DomainSettings, model: &Model) -> Vec<(String, Replay)> {
     let mut out = Vec::new();
     for d in &motion.domains {
         let r = replay(model, motion, &d.name, exact, settings);
@@ -111,7 +111,7 @@ fn report(label: &str, motion: &Motion, exact: bool, settings: &SuSettings, mode
 #[test]
 fn replay_with_the_bezier_tracking() {
     let (model, motion) = load();
-    for (name, r) in report("tracking", &motion, false, &SuSettings::default(), &model) {
+    for (name, r) in report("tracking", &motion, false, &DomainSettings::default(), &model) {
         assert!(r.eq_residual < EQ_TOL, "{name}: equality residual {}", r.eq_residual);
     }
 }
@@ -119,11 +119,11 @@ fn replay_with_the_bezier_tracking() {
 #[test]
 fn replay_with_the_knots_output_acceleration_reproduces_u_star() {
     let (model, motion) = load();
-    let tight = SuSettings {
+    let tight = DomainSettings {
         qp: QpSettings { tol_gap_abs: 1e-9, tol_gap_rel: 1e-9, tol_feas: 1e-9, ..QpSettings::default() },
-        ..SuSettings::default()
+        ..DomainSettings::default()
     };
-    report("exact/default-tol", &motion, true, &SuSettings::default(), &model);
+    report("exact/default-tol", &motion, true, &DomainSettings::default(), &model);
     for (name, r) in report("exact/tight-tol", &motion, true, &tight, &model) {
         assert!(r.eq_residual < EQ_TOL, "{name}: equality residual {}", r.eq_residual);
         assert!(r.u_rel < EXACT_U_TOL, "{name}: max|u - u*|/max|u*| = {}", r.u_rel);
@@ -134,7 +134,7 @@ fn replay_with_the_knots_output_acceleration_reproduces_u_star() {
 fn qp_sizes() {
     let (model, motion) = load();
     for d in &motion.domains {
-        let su = SuDomain::new(&model, d, &motion.meta, &SuSettings::default()).expect("new");
+        let su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("new");
         let p = su.pattern();
         println!(
             "{:9}: n {}, equality rows {} ({} nonzeros), inequality rows {} ({} nonzeros: {} wrench rows dense), P {} nonzeros",
@@ -155,7 +155,7 @@ fn qp_sizes() {
 fn bad_states_are_typed_errors() {
     let (model, motion) = load();
     let d = &motion.domains[0];
-    let mut su = SuDomain::new(&model, d, &motion.meta, &SuSettings::default()).expect("new");
+    let mut su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("new");
     let k = &d.knots[3];
     let mut q = k.q;
     q[7] = f64::NAN;

@@ -2,7 +2,7 @@
 //! (Fz >= 0), friction pyramids (eq. 9-10), torsional friction (eq. 11) and the ZMP in a
 //! support polygon (eq. 12-14), all linear and homogeneous in (Gamma, zeta_world):
 //! `S Gamma + W zeta_world <= 0`. With Gamma = G0 + Gx x and zeta_world = R zeta they become
-//! rows in x (see [`super::SuDomain`]).
+//! rows in x (see [`super::DomainController`]).
 //!
 //! Per foot (wrench `[Fx, Fy, Fz, Mx, My, Mz]` at the sole centre, world axes), 7 rows:
 //! `-Fz <= 0`, `+-Fx - mu/sqrt(2) Fz <= 0`, `+-Fy - mu/sqrt(2) Fz <= 0`, `+-Mz - gamma Fz <= 0`.

@@ -27,6 +27,18 @@ pub enum ControlError {
         /// The index of the first bad entry.
         index: usize,
     },
+    /// A sensor reading is out of its plausible range (a joint far outside its limits, a rate
+    /// or a force too large to be real).
+    #[error("sensor `{arg}` index {index} reads {value}, out of range")]
+    SensorOutOfRange {
+        /// The reading (`"q"`, `"qdot"`, `"foot_forces"`; the seat force is the last
+        /// `foot_forces` index + 1).
+        arg: &'static str,
+        /// Its index.
+        index: usize,
+        /// The value read.
+        value: f64,
+    },
     /// The model lacks a frame the controller needs (`r_sole`, `l_sole`, `sitting_point`,
     /// `torso_top`), or is not the 18-coordinate exo model.
     #[error("the model has no frame `{name}`")]
@@ -80,8 +92,7 @@ pub enum ControlError {
     #[error("QP: {0}")]
     Qp(QpError),
     /// The QP was not solved (infeasible, out of iterations, numerical trouble).
-    /// NOTE: no fallback yet (the paper's re-solve with u*, zeta* replaced by the last output,
-    /// then a slack on the equality rows): that is the supervisor's step.
+    /// (The domain controllers fall back instead of returning it; the raw QP layer returns it.)
     #[error("QP not solved: {status} after {iterations} iterations")]
     NotSolved {
         /// How the solve ended.

@@ -1,0 +1,463 @@
+//! [`Controller`]: the hybrid supervisor of Fig. 5 (Appendix D) over the domain controllers,
+//! the API firmware embeds: `Controller::new` (all allocation), then `step(&Sensors, t)` every
+//! tick (no allocation of exo's own, no panic).
+//!
+//! Stages, from the motion's domains in order:
+//! - a domain with guard `chair_fz_zero` is **sitting**; it ends when the chair carries at most
+//!   [`ControllerSettings::chair_share_max`] (25 %) of the total weight and t_bez >= 1;
+//! - a domain with guard `zmp_in_feet_polygon` (the crouch's standing shift) is **stand 1**; it
+//!   ends when the ZMP is inside SP_feet_opt (the guard as the optimisation states it), or at the latest at t_bez = 1 (its Bezier ends
+//!   there; the optimal motion meets the guard exactly then, on the polygon's edge, and holding a
+//!   finished curve would stop the motion dead);
+//! - the last domain (guard `end`) is **stand 2** with the ZMP in the feet polygon; if its own polygon
+//!   is SP_both_opt (the chair-to-stand's standing domain) it is first **stand 1** with that
+//!   polygon until the ZMP is inside SP_feet_opt, then stand 2 on the same virtual constraints
+//!   without resetting t_bez (Appendix D-1);
+//! - stand 2 ends at t_bez >= [`ControllerSettings::stop_phase`] (0.95): **stopping**, the SP
+//!   controller holding the set point of eq. 35 at the motion's last knot.
+//!
+//! The QPs keep the ZMP in the real support polygons (SP_both, SP_feet: [`super::support_polygon`]); the
+//! switches test the optimisation's shrunk ones, so that a new stage starts with margin.
+//!
+//! Each new domain's Bezier is re-anchored at its start on the measured state (y(t0) = 0,
+//! [`ControllerSettings::reanchor`]); the very first tick starts the first domain so.
+//!
+//! The chair force is the seat sensor's when fitted, else estimated from the foot sensors as the
+//! total weight minus the feet's vertical forces minus the vertical user force the controller
+//! last expected (the user's hands carry that much). The ZMP of the switching rules is the one
+//! of the controller's last solution (wrenches and user force, [`DomainCommand::zmp`]).
+//!
+//! Sensors are checked before anything is computed: a NaN or an out-of-range value (a joint more
+//! than [`SENSOR_JOINT_MARGIN_RAD`] outside its limits, a rate above [`SENSOR_MAX_RATE`], a force
+//! above [`SENSOR_MAX_FORCE_N`] in magnitude) is a typed error, and the command becomes the safe
+//! one: the last torques, clamped to the bounds ([`Fallback::Hold`]), with the fault recorded.
+
+use exo_dynamics::Model;
+
+use super::contact_rows::HalfPlanes;
+use super::domain::{DomainCommand, DomainController, DomainSettings, Fallback, SpSettings};
+use super::elimination::{NC_MAX, NU, NV};
+use super::error::ControlError;
+use crate::bezier::Reanchor;
+use crate::motion::{Guard, Motion, ZmpPolygon};
+use crate::outputs::MAX_OUTPUTS;
+use crate::qp::QpStatus;
+
+/// How far outside its model limits a joint reading may be before it is refused, rad.
+pub const SENSOR_JOINT_MARGIN_RAD: f64 = 0.35;
+/// The largest accepted |qdot| entry (rad/s or m/s).
+pub const SENSOR_MAX_RATE: f64 = 50.0;
+/// The largest accepted |force| of a force sensor, N.
+pub const SENSOR_MAX_FORCE_N: f64 = 1e5;
+
+/// The stage of Fig. 5 a command belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Phase {
+    /// Sitting: feet and chair.
+    Sitting,
+    /// Stand 1: on the feet, the ZMP still allowed in the feet-and-chair polygon.
+    Stand1,
+    /// Stand 2: on the feet, the ZMP in the feet polygon.
+    Stand2,
+    /// Stopping: the SP controller at the final set point.
+    Stopping,
+}
+
+impl Phase {
+    /// `sitting`, `stand1`, `stand2`, `stopping`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Sitting => "sitting",
+            Phase::Stand1 => "stand1",
+            Phase::Stand2 => "stand2",
+            Phase::Stopping => "stopping",
+        }
+    }
+}
+
+/// What the controller measures at one tick.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensors {
+    /// Generalised coordinates (18, DESIGN.md order): the base pose from the IMU and the leg
+    /// kinematics, the joints from the encoders.
+    pub q: [f64; NV],
+    /// Their rates.
+    pub qdot: [f64; NV],
+    /// The four vertical force sensors under each foot, N: `[right, left]`, corners front-left,
+    /// front-right, rear-left, rear-right.
+    pub foot_forces: [[f64; 4]; 2],
+    /// The seat's vertical force, N, when a seat sensor is fitted.
+    pub seat_force: Option<f64>,
+}
+
+/// Settings of a [`Controller`], with documented defaults.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerSettings {
+    /// The SU domains' settings (gains, alpha, torque bounds, QP); SP takes its alpha, torque
+    /// bounds and QP settings from here too.
+    pub domain: DomainSettings,
+    /// The SP controller's gains, integral and joint look-ahead.
+    pub sp: SpSettings,
+    /// Sitting ends when the chair carries at most this share of the total weight (and
+    /// t_bez >= 1). Default 0.25 (Appendix D).
+    pub chair_share_max: f64,
+    /// Stand 2 hands over to SP at this t_bez. Default 0.95 (Appendix D).
+    pub stop_phase: f64,
+    /// How a domain's Bezier is re-anchored at its start.
+    pub reanchor: Reanchor,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        ControllerSettings {
+            domain: DomainSettings::default(),
+            sp: SpSettings::default(),
+            chair_share_max: 0.25,
+            stop_phase: 0.95,
+            reanchor: Reanchor::default(),
+        }
+    }
+}
+
+/// What one [`Controller::step`] returns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// The time of the tick, s.
+    pub t: f64,
+    /// Joint torques, N m (joint order): always finite and within the torque bounds.
+    pub u: [f64; NU],
+    /// The user force the controller expects, torso axes, N.
+    pub zeta: [f64; 3],
+    /// The stage.
+    pub phase: Phase,
+    /// Index of the motion domain tracked (the number of domains while stopping).
+    pub domain: usize,
+    /// t_bez of the domain's Bezier (NaN while stopping).
+    pub t_bez: f64,
+    /// The QP's status (of the last solve tried this tick).
+    pub status: QpStatus,
+    /// Interior-point iterations this tick.
+    pub iterations: u32,
+    /// Which line of defence produced the torques.
+    pub fallback: Fallback,
+    /// Number of outputs of the stage.
+    pub ny: usize,
+    /// Tracking errors y (ny, zero-padded).
+    pub y: [f64; MAX_OUTPUTS],
+    /// Their rates (ny, zero-padded).
+    pub ydot: [f64; MAX_OUTPUTS],
+    /// The contact wrenches of the solution (Gamma order of the stage's contacts, world axes).
+    pub gamma: [f64; NC_MAX],
+    /// The ZMP of the solution, world x, y, m.
+    pub zmp: [f64; 2],
+    /// The chair force used by the sitting guard, N (seat sensor or estimate).
+    pub chair_force_n: f64,
+    /// A sensor fault found this tick (the command is then the safe one).
+    pub fault: Option<ControlError>,
+}
+
+/// Why a stage ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Exit {
+    ChairUnloaded,
+    ZmpInFeet,
+    Phase,
+}
+
+struct Stage {
+    phase: Phase,
+    domain: usize,
+    ctrl: DomainController,
+    exit: Exit,
+    /// Continues the previous stage's Bezier (same domain, another polygon).
+    continues: bool,
+}
+
+/// The hybrid controller of a motion (module docs).
+pub struct Controller {
+    settings: ControllerSettings,
+    stages: Vec<Stage>,
+    sp: DomainController,
+    /// Current stage; `stages.len()` is stopping.
+    stage: usize,
+    started: bool,
+    weight: f64,
+    feet: HalfPlanes,
+    joint_limits: [(f64, f64); NU],
+    torque_max: [f64; NU],
+    command: Command,
+}
+
+impl core::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Controller").field("stage", &self.stage).field("command", &self.command).finish_non_exhaustive()
+    }
+}
+
+impl Controller {
+    /// The controller of `motion` on `model` (the controller's model of the exo-system; it
+    /// should be the motion's, [`Motion::check_urdf`]). Builds every domain's QP and the SP
+    /// QP (all allocation happens here).
+    pub fn new(model: &Model, motion: &Motion, settings: &ControllerSettings) -> Result<Controller, ControlError> {
+        if !(settings.chair_share_max.is_finite() && (0.0..=1.0).contains(&settings.chair_share_max)) {
+            return Err(ControlError::BadSetting { field: "chair_share_max" });
+        }
+        if !(settings.stop_phase.is_finite() && settings.stop_phase > 0.0 && settings.stop_phase <= 1.0) {
+            return Err(ControlError::BadSetting { field: "stop_phase" });
+        }
+        let last = motion.domains.last().ok_or(ControlError::NoKnots)?;
+        let target = last.knots.last().ok_or(ControlError::NoKnots)?;
+        let ds = &settings.domain;
+        let mut stages = Vec::new();
+        for (i, d) in motion.domains.iter().enumerate() {
+            let is_last = i + 1 == motion.domains.len();
+            match d.guard {
+                Guard::ChairFzZero => stages.push(Stage {
+                    phase: Phase::Sitting,
+                    domain: i,
+                    ctrl: DomainController::su(model, d, &motion.meta, None, ds)?,
+                    exit: Exit::ChairUnloaded,
+                    continues: false,
+                }),
+                Guard::ZmpInFeetPolygon => stages.push(Stage {
+                    phase: Phase::Stand1,
+                    domain: i,
+                    ctrl: DomainController::su(model, d, &motion.meta, None, ds)?,
+                    exit: Exit::ZmpInFeet,
+                    continues: false,
+                }),
+                Guard::End => {
+                    if !is_last {
+                        return Err(ControlError::Contacts { problem: "only the last domain may end with guard `end`" });
+                    }
+                    let split = d.zmp_polygon == ZmpPolygon::SpBothOpt;
+                    if split {
+                        stages.push(Stage {
+                            phase: Phase::Stand1,
+                            domain: i,
+                            ctrl: DomainController::su(model, d, &motion.meta, Some(ZmpPolygon::SpBothOpt), ds)?,
+                            exit: Exit::ZmpInFeet,
+                            continues: false,
+                        });
+                    }
+                    stages.push(Stage {
+                        phase: Phase::Stand2,
+                        domain: i,
+                        ctrl: DomainController::su(model, d, &motion.meta, Some(ZmpPolygon::SpFeetOpt), ds)?,
+                        exit: Exit::Phase,
+                        continues: split,
+                    });
+                }
+            }
+        }
+        if stages.last().map(|s| s.exit) != Some(Exit::Phase) {
+            return Err(ControlError::Contacts { problem: "the motion's last domain must have guard `end`" });
+        }
+        let sp = DomainController::sp(model, &motion.meta, &target.q, ds, &settings.sp)?;
+        let feet = HalfPlanes::from_polygon(motion.meta.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
+        let mut joint_limits = [(0.0, 0.0); NU];
+        for (j, l) in joint_limits.iter_mut().enumerate() {
+            let lim = model.limits(6 + j).ok_or(ControlError::ModelDof { got: model.nv() })?;
+            *l = (lim.lower, lim.upper);
+        }
+        let weight = model.total_mass() * model.gravity().norm();
+        let command = Command {
+            t: 0.0,
+            u: [0.0; NU],
+            zeta: [0.0; 3],
+            phase: Phase::Sitting,
+            domain: 0,
+            t_bez: 0.0,
+            status: QpStatus::Unsolved,
+            iterations: 0,
+            fallback: Fallback::None,
+            ny: 0,
+            y: [0.0; MAX_OUTPUTS],
+            ydot: [0.0; MAX_OUTPUTS],
+            gamma: [0.0; NC_MAX],
+            zmp: [f64::NAN; 2],
+            chair_force_n: f64::NAN,
+            fault: None,
+        };
+        Ok(Controller {
+            settings: *settings,
+            stages,
+            sp,
+            stage: 0,
+            started: false,
+            weight,
+            feet,
+            joint_limits,
+            torque_max: ds.torque_max_nm,
+            command,
+        })
+    }
+
+    /// One tick at time `t` (s, the motion's clock: the first tick starts the first domain).
+    /// On a sensor fault: the error, and [`Controller::command`] is the safe command (last
+    /// torques, clamped; `fault` set). Allocation-free (but for Clarabel's own allocation in a
+    /// solve) and panic-free.
+    pub fn step(&mut self, sensors: &Sensors, t: f64) -> Result<&Command, ControlError> {
+        if let Err(e) = self.check(sensors, t) {
+            self.safe_command(t, e);
+            return Err(e);
+        }
+        let (q, qdot) = (&sensors.q, &sensors.qdot);
+        if !self.started {
+            self.stages[0].ctrl.start(t, q, qdot, self.settings.reanchor)?;
+            self.started = true;
+        }
+        let chair = self.chair_force(sensors);
+        if self.stage < self.stages.len() && self.exit_reached(t, chair) {
+            self.advance(t, q, qdot)?;
+        }
+        let (dc, phase, domain) = match self.stages.get_mut(self.stage) {
+            Some(s) => (&mut s.ctrl, s.phase, s.domain),
+            None => (&mut self.sp, Phase::Stopping, self.stages.len()),
+        };
+        let t_bez = dc.phase(t).unwrap_or(f64::NAN);
+        let ny = dc.ny();
+        let d = *dc.step(t, q, qdot)?;
+        self.command = command_of(&d, t, phase, domain, t_bez, ny, chair);
+        Ok(&self.command)
+    }
+
+    /// The last command.
+    pub fn command(&self) -> &Command {
+        &self.command
+    }
+
+    /// The current stage.
+    pub fn phase(&self) -> Phase {
+        self.stages.get(self.stage).map_or(Phase::Stopping, |s| s.phase)
+    }
+
+    /// The total weight the chair estimate uses (the controller model's), N.
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    /// The domain controller of the current stage.
+    pub fn active(&self) -> &DomainController {
+        self.stages.get(self.stage).map_or(&self.sp, |s| &s.ctrl)
+    }
+
+    fn chair_force(&self, s: &Sensors) -> f64 {
+        if let Some(f) = s.seat_force {
+            return f;
+        }
+        let feet: f64 = s.foot_forces.iter().flatten().sum();
+        // The user force the controller last expected, world z (R row 2 times zeta).
+        let zeta_z = self.active().elimination().torso_rotation().row(2).dot(&nalgebra::RowVector3::from(self.command.zeta));
+        self.weight - feet - zeta_z
+    }
+
+    fn exit_reached(&self, t: f64, chair: f64) -> bool {
+        let Some(s) = self.stages.get(self.stage) else { return false };
+        let phase = s.ctrl.phase(t).unwrap_or(0.0);
+        match s.exit {
+            Exit::ChairUnloaded => chair <= self.settings.chair_share_max * self.weight && phase >= 1.0,
+            Exit::ZmpInFeet => {
+                let z = self.command.zmp;
+                let inside = z.iter().all(|v| v.is_finite()) && self.feet.violation(z) <= 0.0;
+                inside || (!self.next_continues() && phase >= 1.0)
+            }
+            Exit::Phase => phase >= self.settings.stop_phase,
+        }
+    }
+
+    /// Whether the next stage continues this one's Bezier (the chair-to-stand's stand 2).
+    fn next_continues(&self) -> bool {
+        self.stages.get(self.stage + 1).is_some_and(|s| s.continues)
+    }
+
+    /// Moves to the next stage at t: re-anchors (or continues) its Bezier, seeds its last output.
+    fn advance(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
+        let next = self.stage + 1;
+        let (u, zeta) = (self.command.u, self.command.zeta);
+        if next < self.stages.len() {
+            let (head, tail) = self.stages.split_at_mut(next);
+            let (prev, new) = (&head[next - 1], &mut tail[0]);
+            if new.continues {
+                new.ctrl.continue_from(&prev.ctrl)?;
+            } else {
+                new.ctrl.start(t, q, qdot, self.settings.reanchor)?;
+            }
+        } else {
+            self.sp.start(t, q, qdot, self.settings.reanchor)?;
+        }
+        self.stage = next;
+        match self.stages.get_mut(next) {
+            Some(s) => s.ctrl.set_last_command(&u, &zeta),
+            None => self.sp.set_last_command(&u, &zeta),
+        }
+        Ok(())
+    }
+
+    fn check(&self, s: &Sensors, t: f64) -> Result<(), ControlError> {
+        if !t.is_finite() {
+            return Err(ControlError::NonFinite { arg: "t", index: 0 });
+        }
+        let finite = |arg: &'static str, x: &[f64]| match x.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(ControlError::NonFinite { arg, index }),
+            None => Ok(()),
+        };
+        finite("q", &s.q)?;
+        finite("qdot", &s.qdot)?;
+        finite("foot_forces", s.foot_forces.as_flattened())?;
+        if let Some(f) = s.seat_force {
+            finite("seat_force", &[f])?;
+        }
+        for (j, &(lo, hi)) in self.joint_limits.iter().enumerate() {
+            let v = s.q[6 + j];
+            if v < lo - SENSOR_JOINT_MARGIN_RAD || v > hi + SENSOR_JOINT_MARGIN_RAD {
+                return Err(ControlError::SensorOutOfRange { arg: "q", index: 6 + j, value: v });
+            }
+        }
+        if let Some(index) = s.qdot.iter().position(|v| v.abs() > SENSOR_MAX_RATE) {
+            return Err(ControlError::SensorOutOfRange { arg: "qdot", index, value: s.qdot[index] });
+        }
+        let forces = s.foot_forces.as_flattened().iter().chain(s.seat_force.as_ref());
+        if let Some((index, &value)) = forces.enumerate().find(|(_, v)| v.abs() > SENSOR_MAX_FORCE_N) {
+            return Err(ControlError::SensorOutOfRange { arg: "foot_forces", index, value });
+        }
+        Ok(())
+    }
+
+    /// The last torques clamped to the bounds, the fault recorded.
+    fn safe_command(&mut self, t: f64, fault: ControlError) {
+        let c = &mut self.command;
+        c.t = if t.is_finite() { t } else { c.t };
+        for (i, u) in c.u.iter_mut().enumerate() {
+            let m = self.torque_max[i];
+            *u = if u.is_finite() { u.clamp(-m, m) } else { 0.0 };
+        }
+        if !c.zeta.iter().all(|v| v.is_finite()) {
+            c.zeta = [0.0; 3];
+        }
+        c.fallback = Fallback::Hold;
+        c.iterations = 0;
+        c.fault = Some(fault);
+    }
+}
+
+fn command_of(d: &DomainCommand, t: f64, phase: Phase, domain: usize, t_bez: f64, ny: usize, chair: f64) -> Command {
+    Command {
+        t,
+        u: d.u,
+        zeta: d.zeta,
+        phase,
+        domain,
+        t_bez,
+        status: d.status,
+        iterations: d.iterations,
+        fallback: d.fallback,
+        ny,
+        y: d.y,
+        ydot: d.ydot,
+        gamma: d.gamma,
+        zmp: d.zmp,
+        chair_force_n: chair,
+        fault: None,
+    }
+}
