@@ -29,7 +29,8 @@ fn controllers() -> Vec<(String, DomainController, Vec<Knot>)> {
         .domains
         .iter()
         .map(|d| {
-            let su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("controller");
+            let su =
+                DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("controller");
             (d.name.clone(), su, d.knots.iter().map(|k| (k.t, k.q, k.qdot)).collect())
         })
         .collect()

@@ -7,7 +7,9 @@
         [--notes trajectories/report_notes.md]
 
 `optimise` solves the motion's NLP (transcription.py, motions.py), designs its virtual
-constraints and Bezier fits and writes the MCAP motion file (trajectories/README.md).
+constraints, solves again on their Bezier outputs (bezier_stage.py; linear outputs only, with
+`--outputs moving` the least-squares Bezier fit of the first solution is written instead) and
+writes the MCAP motion file (trajectories/README.md).
 Exit status 0 on success, 1 when IPOPT fails or the input is invalid, 2 on a usage error.
 """
 
@@ -19,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import motion_file, motions, pipeline, poses, report
+from . import bezier_stage, motion_file, motions, pipeline, poses, report
 from .coordinates import ACTUATED_JOINTS
 from .transcription import ROOT, HybridProblem, Settings
 from .virtual_constraints import make_shaping
@@ -72,11 +74,23 @@ def optimise(args) -> int:
     except RuntimeError as err:
         print(f"optimise: IPOPT failed on {args.motion}: {err}", file=sys.stderr)
         return 1
-    motion = pipeline.motion_dict(problem, out, make_shaping(problem.dyn, quadratic=args.outputs))
+    shaping = make_shaping(problem.dyn, quadratic=args.outputs)
+    if args.outputs == "linear":  # the Bezier stage (bezier_stage.py) takes linear outputs
+        stage1 = out
+        try:
+            problem, out, shaping = bezier_stage.refine(problem, stage1, shaping, print_level=args.print_level)
+        except RuntimeError as err:
+            print(f"optimise: IPOPT failed on the Bezier stage of {args.motion}: {err}", file=sys.stderr)
+            return 1
+        out["stage1"] = {k: stage1[k] for k in ("status", "iterations", "objective", "solve_time_s")}
+    motion = pipeline.motion_dict(problem, out, shaping)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     motion_file.write_motion(args.out, motion)
     total = time.perf_counter() - t0
     durations = ", ".join(f"{d} {out[d]['T']:.2f} s" for d in out["domains"])
+    if "stage1" in out:
+        s1 = out["stage1"]
+        print(f"{args.motion}: trapezoidal stage {s1['status']}, {s1['iterations']} iterations, IPOPT {s1['solve_time_s']:.1f} s, objective {s1['objective']:.4f}")
     print(
         f"{args.motion}: {out['status']}, {out['iterations']} iterations, IPOPT {out['solve_time_s']:.1f} s, "
         f"total {total:.1f} s; objective {out['objective']:.4f}; {durations} -> {args.out}"

@@ -36,6 +36,8 @@ from pathlib import Path
 import casadi as cs
 import numpy as np
 
+from .bezier import bernstein
+from .bezier import fit as bezier_fit
 from .coordinates import ACTUATED_JOINTS
 from .dynamics import GRAVITY, Dynamics
 
@@ -138,8 +140,12 @@ def load_limits() -> dict:
 class HybridProblem:
     """Builds the NLP of `spec`; `solve()` returns a dict of numpy arrays per domain."""
 
-    def __init__(self, spec: MotionSpec, s: Settings | None = None):
+    def __init__(self, spec: MotionSpec, s: Settings | None = None, bezier: dict | None = None):
+        """`bezier`: domain name -> {"P": (r, 9) output rows on the reduced coordinates,
+        "degree": M}: those domains are transcribed on Bezier outputs (module docs, "Bezier
+        stage") instead of the trapezoidal rule."""
         self.spec = spec
+        self.bezier = bezier or {}
         self.s = s = s or Settings()
         self.dyn = Dynamics(s.urdf)
         self.limits = load_limits()
@@ -221,6 +227,9 @@ class HybridProblem:
                 "T": o.variable(),
                 "_reduced": (qr, vr, ar, ul, zr, gr),
             }
+            bz = self.bezier.get(ds.name)
+            if bz is not None:
+                d["bezier_reduced"] = o.variable(bz["P"].shape[0], bz["degree"] + 1)
             self.domains[ds.name] = d
             o.subject_to(o.bounded(ds.duration[0], d["T"], ds.duration[1]))
             h = d["T"] / (n - 1)
@@ -249,22 +258,20 @@ class HybridProblem:
                 # (stating it again would violate LICQ); the last knot is at rest in the free
                 # coordinates only (_domain_constraints) and these rows give the rest.
                 at_rest_end = last_domain and k == n - 1
-                if not (first and k == 0):
+                if not (first and k == 0) or bz is not None:
                     o.subject_to(self._acc("l_sole", qk, vk, ak) == 0)
                     if ds.sitting:
                         acc_c = self._acc("sitting_point", qk, vk, ak)
                         o.subject_to(cs.vertcat(acc_c[0], acc_c[2]) == 0)
-                if first and k == 0:
-                    o.subject_to(self._pos("l_sole", qk) == feet_l)
-                    r = self._frames["l_sole"][0](qk)[:3, :3]
-                    o.subject_to(cs.vertcat(r[2, 0], r[2, 1], r[1, 0]) == 0)
-                    p = self._pos("sitting_point", qk)
-                    o.subject_to(cs.vertcat(p[0], p[2]) == cs.vertcat(chair[0], chair[2]))
+                if bz is not None:
+                    self._bezier_knot(bz, d, k, n, junction=k == 0 and not first, feet_l=feet_l, chair=chair, sitting=ds.sitting)
+                elif first and k == 0:
+                    self._contact_position(qk, feet_l, chair, sitting=True)
                 zeta_zero = (first and k == 0) or (ds.user_force_zero_at_end and k == n - 1) or at_rest_end
                 self._path_constraints(ds, qk, vk, u[:, k], zr[:, k], g[:, k], z[:, k], polys, k, zeta_zero, at_rest_end)
                 if not (first and k == 0):  # a = 0 there
                     o.subject_to(o.bounded(PITCH_ACC_BAND[0], ak[PITCH], PITCH_ACC_BAND[1]))
-                if k < n - 1:
+                if k < n - 1 and bz is None:
                     o.subject_to(qr[:, k + 1] == qr[:, k] + h / 2 * (vr[:, k] + vr[:, k + 1]))
                     o.subject_to(vr[:, k + 1] == vr[:, k] + h / 2 * (ar[:, k] + ar[:, k + 1]))
                 cost += h * (0.5 if k in (0, n - 1) else 1.0) * self._running_cost(u[:, k], z[:, k], g[:, k], vk, ak, ar[3:, k])
@@ -273,6 +280,38 @@ class HybridProblem:
             self._domain_constraints(ds, d, first, last_domain, polys)
             previous = d
         o.minimize(cost)
+
+    def _contact_position(self, qk, feet_l, chair, sitting):
+        """eq. 2 at position level: the left sole flat at `feet_l` (and the chair point at
+        `chair`'s x, z); the right sole and y follow by symmetry."""
+        o = self.opti
+        o.subject_to(self._pos("l_sole", qk) == feet_l)
+        r = self._frames["l_sole"][0](qk)[:3, :3]
+        o.subject_to(cs.vertcat(r[2, 0], r[2, 1], r[1, 0]) == 0)
+        if sitting:
+            p = self._pos("sitting_point", qk)
+            o.subject_to(cs.vertcat(p[0], p[2]) == cs.vertcat(chair[0], chair[2]))
+
+    def _bezier_knot(self, bz, d, k, n, junction, feet_l, chair, sitting):
+        """The Bezier stage at knot k: the outputs P q_r, their rate and acceleration equal the
+        Bezier's (eq. 45, in t: d/dt = (1 / T) d/ds, stated times T and T^2), and the contacts
+        at position and velocity level (at a domain's first knot the previous domain's last,
+        whose state it takes over, states them)."""
+        o = self.opti
+        qr, vr, ar = d["_reduced"][:3]
+        c, T, p, m = d["bezier_reduced"], d["T"], bz["P"], bz["degree"]
+        s = k / (n - 1)
+        o.subject_to(p @ qr[:, k] == c @ bernstein(m, s)[:, 0])
+        o.subject_to(T * (p @ vr[:, k]) == m * (c[:, 1:] - c[:, :-1]) @ bernstein(m - 1, s)[:, 0])
+        second = c[:, 2:] - 2 * c[:, 1:-1] + c[:, :-2]
+        o.subject_to(T**2 * (p @ ar[:, k]) == m * (m - 1) * second @ bernstein(m - 2, s)[:, 0])
+        if not junction:
+            qk, vk = d["q"][:, k], d["v"][:, k]
+            self._contact_position(qk, feet_l, chair, sitting)
+            o.subject_to(self._jac("l_sole", qk) @ vk == 0)
+            if sitting:
+                vc = self._jac("sitting_point", qk)[:3, :] @ vk
+                o.subject_to(cs.vertcat(vc[0], vc[2]) == 0)
 
     def _running_cost(self, u, z, g, v, a, leg_acc):
         """eq. 15, normalised (see Settings.weights)."""
@@ -305,9 +344,14 @@ class HybridProblem:
         elif ds.guard == "zmp_in_feet_polygon":
             # Fig. 4b: the shift ends with the ZMP in the feet polygon; here in SP_feet_opt.
             self._zmp_in(polys["sp_feet_opt"], q[:, n - 1], d["gamma"][:, n - 1], d["zeta"][:, n - 1], False)
+        c = d.get("bezier_reduced")
         if first:  # Tables 11 and 12, initial
-            o.subject_to(vr[:, 0] == 0)
-            o.subject_to(ar[:, 0] == 0)
+            if c is None:
+                o.subject_to(vr[:, 0] == 0)
+                o.subject_to(ar[:, 0] == 0)
+            else:  # dh_d/ds = d2h_d/ds2 = 0 at s = 0: with the contacts, v = a = 0
+                o.subject_to(c[:, 1] == c[:, 0])
+                o.subject_to(c[:, 2] == c[:, 1])
             o.subject_to(q[PITCH, 0] == 0)
             o.subject_to(o.bounded(np.radians(60), q[KNEE, 0], np.radians(110)))
             # Table 12: chair support in [0.8, 2] m g. At rest without user force the feet
@@ -324,8 +368,12 @@ class HybridProblem:
             # contact constraints give it. The trapezoidal rule holds the contacts only to
             # O(h^2), so rest on every coordinate would be nearly implied by the contacts, a
             # near-LICQ failure that grows as h shrinks (IPOPT stalled on fine grids).
-            o.subject_to(vr[FREE_AT_REST, n - 1] == 0)
-            o.subject_to(ar[FREE_AT_REST, n - 1] == 0)
+            if c is None:
+                o.subject_to(vr[FREE_AT_REST, n - 1] == 0)
+                o.subject_to(ar[FREE_AT_REST, n - 1] == 0)
+            else:  # the same at s = 1 (the three outputs are the three free coordinates)
+                o.subject_to(c[:, -1] == c[:, -2])
+                o.subject_to(c[:, -2] == c[:, -3])
             # Table 12's final knee 0-15 deg meets Table 10's minimum of 15 deg: it is 15.
             o.subject_to(q[KNEE, n - 1] == KNEE_MIN)
             o.subject_to(o.bounded(0, q[PITCH, n - 1], np.radians(15)))
@@ -335,6 +383,7 @@ class HybridProblem:
 
     def _path_constraints(self, ds, q, v, u, zr, g, z, polys, k, zeta_zero, at_rest_end):
         o, s, lim = self.opti, self.s, self.limits["joints"]
+        bezier_knots = ds.name in self.bezier
         sitting = ds.sitting
         # Tables 7, 8 and 10 (torque difference: 0 <= 1 N m by symmetry).
         # A domain's first knot is the previous domain's last, with the same torques and user
@@ -343,9 +392,12 @@ class HybridProblem:
         repeated = k == 0 and ds is not self.spec.domains[0]
         for j, jn in enumerate(ACTUATED_JOINTS[:6] if not repeated else ()):  # right = left
             lo, hi = lim[jn]["opt_lower_rad"], lim[jn]["opt_upper_rad"]
-            if "knee" in jn and ds.knee_rate_bounded:
+            if "knee" in jn and ds.knee_rate_bounded and not (bezier_knots and not at_rest_end):
                 # A non-increasing knee ending at 15 deg stays >= 15 deg: stating the minimum
                 # too would make it and the rate bound both active wherever the knee rests.
+                # (On Bezier knots no trapezoidal rule ties the knots, so a rate <= 0 at each
+                # knot does not keep the knee monotone between them: there the minimum is
+                # stated but at the last knot, where the knee equals it.)
                 o.subject_to(q[6 + j] <= hi)
             else:
                 o.subject_to(o.bounded(max(lo, KNEE_MIN) if "knee" in jn else lo, q[6 + j], hi))
@@ -433,8 +485,33 @@ class HybridProblem:
         self.opti.set_initial(self.foot_width, 0.34)
         self.opti.set_initial(self.chair_x, -0.3)
 
-    def solve(self, seated, standing, max_iter=3000, print_level=0):
-        self._guess(seated, standing)
+    def warm_start(self, out: dict) -> None:
+        """Initial values from a solution `out` of the same motion (its `reduced` values), and
+        for the Bezier domains a least-squares fit of their outputs and rates."""
+        o = self.opti
+        for ds in self.spec.domains:
+            d, prev = self.domains[ds.name], out[ds.name]
+            for var, value in zip(d["_reduced"], prev["reduced"]):
+                if isinstance(var, cs.MX):
+                    o.set_initial(var, value)
+            o.set_initial(d["T"], prev["T"])
+            bz = self.bezier.get(ds.name)
+            if bz is not None:
+                qr, vr = prev["reduced"][:2]
+                n = qr.shape[1]
+                t = prev["T"] * np.arange(n) / (n - 1)
+                p = bz["P"]
+                o.set_initial(d["bezier_reduced"], bezier_fit(t, p @ qr, bz["degree"], rates=p @ vr))
+        o.set_initial(self.foot_width, out["feet"]["width"])
+        o.set_initial(self.chair_x, out["chair_x"])
+
+    def solve(self, seated=None, standing=None, max_iter=3000, print_level=0, warm=None):
+        """Solves from the interpolation `seated` -> `standing` (`_guess`), or from the
+        solution `warm` (`warm_start`)."""
+        if warm is not None:
+            self.warm_start(warm)
+        else:
+            self._guess(seated, standing)
         self.opti.solver(
             "ipopt",
             {"print_time": False, "expand": True},
@@ -465,6 +542,9 @@ class HybridProblem:
         for name, d in self.domains.items():
             out[name] = {key: np.asarray(sol.value(var)) for key, var in d.items() if not key.startswith("_")}
             out[name]["T"] = float(out[name]["T"])
+            out[name]["reduced"] = [np.atleast_2d(np.asarray(sol.value(v))) if isinstance(v, cs.MX) else np.asarray(v) for v in d["_reduced"]]
+            if "bezier_reduced" in out[name]:
+                out[name]["bezier_reduced"] = np.atleast_2d(out[name]["bezier_reduced"])
         out["feet"] = {"x": self.foot_x, "width": float(sol.value(self.foot_width))}
         out["chair_x"] = float(sol.value(self.chair_x))
         return out

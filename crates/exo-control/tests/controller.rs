@@ -87,9 +87,9 @@ fn replay(file: &str, fallback_domains: &[&str]) -> usize {
         }
     }
     assert_eq!(phases, [Phase::Sitting, Phase::Stand1, Phase::Stand2, Phase::Stopping], "{file}");
-    // Not asserted: with the Bezier fits' accelerations (trajectories/REPORT.md) y != 0 at the
-    // knots; su_replay.rs asserts u = u* with the knots' own output accelerations.
-    println!("{file}: max |u - u*| / max |u*| over the SU knots = {worst_u:.3}; {fallbacks} knots fell back");
+    println!("{file}: max |u - u*| / max |u*| over the SU knots = {worst_u:.2e}; {fallbacks} knots fell back");
+    // The motions are optimised on their Bezier outputs: at the knots y = ydot = 0 and u = u*.
+    assert!(worst_u < 1e-3, "{file}: max |u - u*| / max |u*| = {worst_u:.2e}");
     fallbacks
 }
 
@@ -100,12 +100,7 @@ fn replay_chair_to_stand() {
 
 #[test]
 fn replay_chair_to_crouch_to_stand() {
-    // KNOWN: the degree-6 Bezier fit of standing extend misses the optimum's output
-    // accelerations by up to 90 % of their range (trajectories/REPORT.md); at the optimal states
-    // of its first knots, where the ZMP rides the polygon's edge, the Bezier's Y cannot be met
-    // and the soft-equality fallback acts. In closed loop the state follows the Bezier instead
-    // and no fallback occurs (tests of exo-sim). The fix is the Bezier inside the optimisation.
-    replay("trajectories/chair_to_crouch_to_stand.mcap", &["standing_extend"]);
+    assert_eq!(replay("trajectories/chair_to_crouch_to_stand.mcap", &[]), 0);
 }
 
 #[test]
@@ -114,12 +109,13 @@ fn bad_sensors_give_a_typed_error_and_a_safe_command() {
     let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
     let k = &motion.domains[0].knots[3];
     let good = *ctrl.step(&sensors(k, true), k.t).expect("good tick");
-    let cases: [(&str, Box<dyn Fn(&mut Sensors)>); 5] = [
-        ("q NaN", Box::new(|s: &mut Sensors| s.q[9] = f64::NAN)),
-        ("qdot inf", Box::new(|s: &mut Sensors| s.qdot[2] = f64::INFINITY)),
-        ("knee far out", Box::new(|s: &mut Sensors| s.q[9] = 7.0)),
-        ("rate too fast", Box::new(|s: &mut Sensors| s.qdot[12] = 400.0)),
-        ("force NaN", Box::new(|s: &mut Sensors| s.foot_forces[1][2] = f64::NAN)),
+    type Corruption = (&'static str, fn(&mut Sensors));
+    let cases: [Corruption; 5] = [
+        ("q NaN", |s| s.q[9] = f64::NAN),
+        ("qdot inf", |s| s.qdot[2] = f64::INFINITY),
+        ("knee far out", |s| s.q[9] = 7.0),
+        ("rate too fast", |s| s.qdot[12] = 400.0),
+        ("force NaN", |s| s.foot_forces[1][2] = f64::NAN),
     ];
     for (name, corrupt) in cases {
         let mut s = sensors(k, true);

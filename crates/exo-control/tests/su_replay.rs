@@ -3,9 +3,10 @@
 //! with the optimal u*(t_k).
 //!
 //! Two variants:
-//! - tracking: Y = d2h_d - Kd ydot - Kp y from the Bezier fit. The fits err by up to 1-2 % of an
-//!   output's range (trajectories/REPORT.md), so y != 0 at the knots and u differs from u*; the
-//!   deviation is printed, not asserted.
+//! - tracking: Y = d2h_d - Kd ydot - Kp y from the file's Bezier. The motion is optimised on its
+//!   Bezier outputs (trajectories/exo_traj/bezier_stage.py), so y = ydot = 0 and d2h_d equals the
+//!   knot's output acceleration: u must be within 1e-3 (relative) of u* (the figure;
+//!   the rest is the QP's tolerance).
 //! - exact: Y = J_h qddot_k + Jdot_h qdot_k from the knot (the fit's error removed). The optimal
 //!   (u*, zeta*) then satisfies every equality row with the knot's wrenches, so it is the QP's
 //!   minimiser (cost 0) when it is feasible: u must reproduce u* (asserted).
@@ -27,6 +28,8 @@ use exo_dynamics::Model;
 const EQ_TOL: f64 = 1e-6;
 /// max |u - u*| / max |u*| allowed in the exact variant, per domain.
 const EXACT_U_TOL: f64 = 1e-4;
+/// The same in the tracking variant, at the default tolerances.
+const TRACKING_U_TOL: f64 = 1e-3;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
@@ -94,7 +97,13 @@ fn replay(model: &Model, motion: &Motion, name: &str, exact: bool, settings: &Do
     r
 }
 
-fn report(label: &str, motion: &Motion, exact: bool, settings: &DomainSettings, model: &Model) -> Vec<(String, Replay)> {
+fn report(
+    label: &str,
+    motion: &Motion,
+    exact: bool,
+    settings: &DomainSettings,
+    model: &Model,
+) -> Vec<(String, Replay)> {
     let mut out = Vec::new();
     for d in &motion.domains {
         let r = replay(model, motion, &d.name, exact, settings);
@@ -113,6 +122,7 @@ fn replay_with_the_bezier_tracking() {
     let (model, motion) = load();
     for (name, r) in report("tracking", &motion, false, &DomainSettings::default(), &model) {
         assert!(r.eq_residual < EQ_TOL, "{name}: equality residual {}", r.eq_residual);
+        assert!(r.u_rel < TRACKING_U_TOL, "{name}: max|u - u*|/max|u*| = {}", r.u_rel);
     }
 }
 

@@ -1,8 +1,11 @@
 //! `exo-sim`: the command line of exo.
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+
+use exo_sim::closed_loop::{simulate, RunSettings};
+use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 #[derive(Parser)]
 #[command(name = "exo-sim", version, about = "Sit-to-stand simulation of a lower-limb exoskeleton")]
@@ -19,31 +22,112 @@ enum Command {
         #[arg(long)]
         urdf: Option<PathBuf>,
     },
+    /// Stand the exo-system up from the chair under the controller (closed loop) and write
+    /// summary.json, report.md, plots and run.mcap.
+    Stand(StandArgs),
+}
+
+#[derive(clap::Args)]
+struct StandArgs {
+    /// The nominal motion.
+    #[arg(long, default_value = "chair-to-stand", value_parser = MotionChoice::parse)]
+    motion: MotionChoice,
+    /// The motion's MCAP file (default: the committed trajectories/<motion>.mcap).
+    #[arg(long)]
+    motion_file: Option<PathBuf>,
+    /// The plant's model (Table 1): nominal, user1, user2, user3 or a URDF path; the controller
+    /// always runs on the nominal model.
+    #[arg(long, default_value = "nominal", value_parser = UserChoice::parse)]
+    user: UserChoice,
+    /// Chair height, m (default: the motion's, 0.60).
+    #[arg(long, allow_negative_numbers = true)]
+    chair_height: Option<f64>,
+    /// The user's arm force: nominal (zeta*), zero, or a factor on zeta*.
+    #[arg(long, default_value = "nominal", value_parser = UserForce::parse)]
+    user_force: UserForce,
+    /// Knee spasticity: left, right or both, optionally :NM (default 15 N m of flexion).
+    #[arg(long, value_parser = Spasticity::parse)]
+    spasticity: Option<Spasticity>,
+    /// Motor torque deficiency: right, left, all or joint names (r_knee,r_hip_sagittal),
+    /// optionally :FRACTION (default 0.15).
+    #[arg(long, value_parser = TorqueDeficiency::parse)]
+    torque_deficiency: Option<TorqueDeficiency>,
+    /// Simulated time, s (default: the motion's duration + 1 s).
+    #[arg(long, allow_negative_numbers = true)]
+    duration: Option<f64>,
+    /// Output directory.
+    #[arg(long, default_value = "out/stand")]
+    out: PathBuf,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Model { urdf } => match exo_sim::model_summary::summary(&urdf.unwrap_or_else(nominal_urdf)) {
-            Ok(s) => {
-                print!("{s}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            }
-        },
+    let result = match cli.command {
+        Command::Model { urdf } => {
+            exo_sim::model_summary::summary(&urdf.unwrap_or_else(|| repo_root().join("assets/urdf/exo_nominal.urdf")))
+                .map(|s| {
+                    print!("{s}");
+                    true
+                })
+                .map_err(|e| e.to_string())
+        }
+        Command::Stand(args) => stand(args),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(3),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
-/// The nominal URDF: `assets/urdf/exo_nominal.urdf` of the working directory when run from
-/// the repository root, else the one of the repository this binary was built from.
-fn nominal_urdf() -> PathBuf {
-    let relative = PathBuf::from("assets/urdf/exo_nominal.urdf");
-    if relative.exists() {
-        relative
+/// Runs the closed loop; Ok(success).
+fn stand(args: StandArgs) -> Result<bool, String> {
+    let root = repo_root();
+    let scenario = Scenario {
+        motion: args.motion,
+        motion_file: args.motion_file,
+        user: args.user,
+        chair_height: args.chair_height,
+        user_force: args.user_force,
+        spasticity: args.spasticity,
+        torque_deficiency: args.torque_deficiency,
+        duration: args.duration,
+    };
+    scenario.validate().map_err(|e| e.to_string())?;
+    let bar = indicatif::ProgressBar::new(1000);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% ({elapsed})")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
+    bar.set_message(format!("simulating {}", scenario.motion.name()));
+    let run = simulate(&root, &scenario, &RunSettings::default(), &mut |f| bar.set_position((f * 1000.0) as u64))
+        .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let model =
+        exo_dynamics::Model::from_urdf_file(root.join(&run.motion.meta.urdf.file), exo_dynamics::urdf::Base::Floating)
+            .map_err(|e| e.to_string())?;
+    let summary = exo_sim::metrics::summarize(&run, &root, &model).map_err(|e| e.to_string())?;
+    let files = exo_sim::outputs::write_all(&run, &summary, &args.out, &root).map_err(|e| e.to_string())?;
+    println!(
+        "{} on the {} model, chair {:.2} m, {:.2} s simulated",
+        summary.motion, summary.user, summary.chair_height_m, summary.duration_s
+    );
+    print!("{}", exo_sim::outputs::metrics_table(&summary));
+    println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    println!("{}", exo_sim::outputs::verdict(&summary));
+    Ok(summary.success)
+}
+
+/// The repository: the working directory when it holds `assets/urdf`, else the one this binary
+/// was built from.
+fn repo_root() -> PathBuf {
+    if Path::new("assets/urdf/exo_nominal.urdf").exists() {
+        PathBuf::from(".")
     } else {
-        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/urdf/exo_nominal.urdf"))
+        PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
     }
 }

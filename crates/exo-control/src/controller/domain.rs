@@ -338,7 +338,16 @@ impl DomainController {
         let feedforward = domain.knots.iter().map(|k| Feedforward { t: k.t, u: k.u, zeta: k.zeta_torso }).collect();
         let reference = Reference::Bezier { vc, bezier, feedforward };
         let polygon = support_polygon(meta, polygon.unwrap_or(domain.zmp_polygon));
-        Self::build(Law::Su, model, &domain.contacts, polygon, meta, reference, settings, (first.t, &first.q, &first.qdot))
+        Self::build(
+            Law::Su,
+            model,
+            &domain.contacts,
+            polygon,
+            meta,
+            reference,
+            settings,
+            (first.t, &first.q, &first.qdot),
+        )
     }
 
     /// The SP controller: standing on both feet, the ZMP in SP_feet, the set-point outputs of
@@ -375,7 +384,8 @@ impl DomainController {
             }
             (q_lo[j], q_hi[j]) = (l.lower, l.upper);
         }
-        let reference = Reference::SetPoint(SetPoint { data, target, sp: *sp, integral: 0.0, t_prev: None, q_lo, q_hi });
+        let reference =
+            Reference::SetPoint(SetPoint { data, target, sp: *sp, integral: 0.0, t_prev: None, q_lo, q_hi });
         let contacts = [Contact::RightFoot, Contact::LeftFoot];
         let polygon = support_polygon(meta, ZmpPolygon::SpFeetOpt);
         let settings = DomainSettings { gains: sp.gains, ..*settings };
@@ -465,7 +475,13 @@ impl DomainController {
         self.run(t, q, qdot, Some(command))
     }
 
-    fn run(&mut self, t: f64, q: &[f64], qdot: &[f64], command: Option<&[f64]>) -> Result<&DomainCommand, ControlError> {
+    fn run(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        command: Option<&[f64]>,
+    ) -> Result<&DomainCommand, ControlError> {
         if !t.is_finite() {
             return Err(ControlError::NonFinite { arg: "t", index: 0 });
         }
@@ -656,7 +672,11 @@ pub fn support_polygon(meta: &Meta, polygon: ZmpPolygon) -> &[[f64; 2]] {
 
 /// Solves `qp`: Some(x) when usable, None when not solved; a refused solve is an error. Adds the
 /// iterations and records the status.
-fn solved_x(qp: &mut Qp, iterations: &mut u32, status: &mut QpStatus) -> Result<Option<SVector<f64, NX>>, ControlError> {
+fn solved_x(
+    qp: &mut Qp,
+    iterations: &mut u32,
+    status: &mut QpStatus,
+) -> Result<Option<SVector<f64, NX>>, ControlError> {
     match qp.solve() {
         Ok(sol) => {
             *iterations += sol.iterations;
@@ -680,7 +700,8 @@ fn solved_x(qp: &mut Qp, iterations: &mut u32, status: &mut QpStatus) -> Result<
 fn pattern(ny: usize, m_dense: usize, dense_p: bool) -> QpPattern {
     let torque = (0..TORQUE_ROWS).map(move |r| (m_dense + r, r / 2));
     let zeta = (0..ZETA_ROWS).flat_map(move |r| (0..3).map(move |c| (m_dense + TORQUE_ROWS + r, NU + c)));
-    let a_in: Vec<(usize, usize)> = QpPattern::dense_entries(m_dense, NX).into_iter().chain(torque).chain(zeta).collect();
+    let a_in: Vec<(usize, usize)> =
+        QpPattern::dense_entries(m_dense, NX).into_iter().chain(torque).chain(zeta).collect();
     let p = QpPattern::new(NX, ny, m_dense + TORQUE_ROWS + ZETA_ROWS);
     let p = if dense_p { p.with_p_dense() } else { p.with_p_diagonal() };
     p.with_a_eq(QpPattern::dense_entries(ny, NX)).with_a_in(a_in)
@@ -738,7 +759,6 @@ impl Assembly {
             self.q[NU + i] = -self.alpha * z;
         }
     }
-
 
     /// Every value of the QP at (t, q, qdot) (inputs checked by the caller). `advance`: this is
     /// a tick (the SP integral moves on); `false` only for the set-up.

@@ -50,6 +50,9 @@ pub const SENSOR_MAX_RATE: f64 = 50.0;
 /// The largest accepted |force| of a force sensor, N.
 pub const SENSOR_MAX_FORCE_N: f64 = 1e5;
 
+/// Slack on the t_bez thresholds of the switches (1 us of a 1 s domain).
+const PHASE_TOLERANCE: f64 = 1e-6;
+
 /// The stage of Fig. 5 a command belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Phase {
@@ -228,7 +231,9 @@ impl Controller {
                 }),
                 Guard::End => {
                     if !is_last {
-                        return Err(ControlError::Contacts { problem: "only the last domain may end with guard `end`" });
+                        return Err(ControlError::Contacts {
+                            problem: "only the last domain may end with guard `end`",
+                        });
                     }
                     let split = d.zmp_polygon == ZmpPolygon::SpBothOpt;
                     if split {
@@ -348,13 +353,16 @@ impl Controller {
         }
         let feet: f64 = s.foot_forces.iter().flatten().sum();
         // The user force the controller last expected, world z (R row 2 times zeta).
-        let zeta_z = self.active().elimination().torso_rotation().row(2).dot(&nalgebra::RowVector3::from(self.command.zeta));
+        let zeta_z =
+            self.active().elimination().torso_rotation().row(2).dot(&nalgebra::RowVector3::from(self.command.zeta));
         self.weight - feet - zeta_z
     }
 
     fn exit_reached(&self, t: f64, chair: f64) -> bool {
         let Some(s) = self.stages.get(self.stage) else { return false };
-        let phase = s.ctrl.phase(t).unwrap_or(0.0);
+        // t_bez is (t - t0) / T in floating point: a tick at the domain's nominal end may land a
+        // rounding error short of 1.
+        let phase = s.ctrl.phase(t).unwrap_or(0.0) + PHASE_TOLERANCE;
         match s.exit {
             Exit::ChairUnloaded => chair <= self.settings.chair_share_max * self.weight && phase >= 1.0,
             Exit::ZmpInFeet => {

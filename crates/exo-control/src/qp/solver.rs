@@ -144,10 +144,11 @@ impl Qp {
         let p = CscMatrix::new(n, n, p_layout.colptr, p_layout.rowval, buf.p_csc.clone());
         let a = CscMatrix::new(m_eq + m_in, n, a_layout.colptr, a_layout.rowval, buf.a_csc.clone());
         // Empty cones are left out (a QP without equality rows: the soft-equality fallback).
-        let cones: Vec<SupportedConeT<f64>> = [(m_eq, SupportedConeT::ZeroConeT(m_eq)), (m_in, SupportedConeT::NonnegativeConeT(m_in))]
-            .into_iter()
-            .filter_map(|(m, cone)| (m > 0).then_some(cone))
-            .collect();
+        let cones: Vec<SupportedConeT<f64>> =
+            [(m_eq, SupportedConeT::ZeroConeT(m_eq)), (m_in, SupportedConeT::NonnegativeConeT(m_in))]
+                .into_iter()
+                .filter_map(|(m, cone)| (m > 0).then_some(cone))
+                .collect();
         let solver = DefaultSolver::new(&p, &buf.q, &a, &buf.b, &cones, settings.to_clarabel()).map_err(rejected)?;
         if !solver.is_data_update_allowed() {
             return Err(QpError::Rejected("clarabel modified the problem structure; in-place updates impossible"));

@@ -1,0 +1,313 @@
+//! The closed loop (Section VI-D, Appendix D): the plant (its own model) and the controller
+//! (the nominal model, the motion file) at the controller's rate with zero-order hold.
+//!
+//! Per tick of `dt` (default 1 ms):
+//! 1. the sensors of the plant's state: joint encoders, the foot force sensors; the base pose
+//!    and rate are the plant's (an ideal state estimator: IMU orientation and leg kinematics);
+//! 2. the controller's command ([`exo_control::controller::Controller::step`]); on a sensor
+//!    fault its safe command;
+//! 3. the perturbations: the motors deliver `factor * u` (torque deficiency), the knees get
+//!    the spasticity torque, the user's arms exert `scale * zeta*(t)`, the optimal user force
+//!    of the domain being tracked (zero while stopping);
+//! 4. the plant steps (RK4 substeps, the chair lift-off located in time) and the sample is
+//!    recorded at the tick's end (state, wrenches and accelerations under the held inputs).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase, Sensors};
+use exo_control::qp::QpStatus;
+use exo_control::{Motion, MotionError};
+use exo_dynamics::urdf::{Base, UrdfError};
+use exo_dynamics::{center_of_mass, frame_placement, Data, Model};
+use nalgebra::Vector3;
+
+use crate::initial::{seated_pose, InitialError};
+use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantError, PlantSettings, Violations, GAMMA_LEN};
+use crate::scenario::{Scenario, ScenarioError, SETTLE_S};
+
+/// Rates and controller settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RunSettings {
+    /// The plant's settings (tick `dt`, substeps, friction of the violation checks). The friction
+    /// is the motion's unless set here.
+    pub plant: PlantSettings,
+    /// The controller's settings.
+    pub controller: ControllerSettings,
+}
+
+/// One tick of a run, at its end.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// The controller's stage during the tick.
+    pub phase: Phase,
+    /// The motion domain tracked (the number of domains while stopping).
+    pub domain: usize,
+    /// t_bez of the tracked domain (NaN while stopping).
+    pub t_bez: f64,
+    /// Positions and rates (18 each).
+    pub q: [f64; 18],
+    /// Rates.
+    pub qdot: [f64; 18],
+    /// Accelerations under the held inputs.
+    pub qddot: [f64; 18],
+    /// Commanded torques, N m.
+    pub u: [f64; 12],
+    /// Torques the motors delivered, N m (deficiency applied; spasticity not included).
+    pub u_applied: [f64; 12],
+    /// The user force the controller expected, torso axes, N.
+    pub zeta_expected: [f64; 3],
+    /// The user force applied, torso axes, N.
+    pub zeta_applied: [f64; 3],
+    /// The plant's contacts.
+    pub contacts: ContactSet,
+    /// The plant's contact wrenches (Gamma order, world axes; the chair's zero when standing).
+    pub gamma: [f64; GAMMA_LEN],
+    /// The ZMP of the plant's wrenches and the applied user force, world x, y, m.
+    pub zmp: [f64; 2],
+    /// Centre of mass, world, m.
+    pub com: [f64; 3],
+    /// Tracking errors (ny entries, zero-padded).
+    pub y: [f64; 6],
+    /// Number of outputs of the stage.
+    pub ny: usize,
+    /// The QP's status.
+    pub status: QpStatus,
+    /// Its iterations.
+    pub iterations: u32,
+    /// The controller's fallback.
+    pub fallback: Fallback,
+    /// A sensor fault the controller reported.
+    pub fault: bool,
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// What was simulated.
+    pub scenario: Scenario,
+    /// The motion file's content.
+    pub motion: Motion,
+    /// The plant's URDF.
+    pub plant_urdf: PathBuf,
+    /// The chair height, m.
+    pub chair_height: f64,
+    /// The samples, one a tick.
+    pub samples: Vec<Sample>,
+    /// When the plant's chair contact ended (eq. 6), s.
+    pub lift_off: Option<f64>,
+    /// The plant's own violation record (every substep sample).
+    pub violations: Violations,
+    /// The largest contact drift seen at a tick's end, m.
+    pub max_drift_m: f64,
+    /// Wall time of the loop, s.
+    pub wall_s: f64,
+    /// Simulated time, s.
+    pub sim_s: f64,
+}
+
+/// Why a run could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// A scenario value is bad.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The motion file is missing or bad.
+    #[error("motion: {0}")]
+    Motion(#[from] MotionError),
+    /// A URDF is missing or bad.
+    #[error("{path}: {source}")]
+    Urdf {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        source: UrdfError,
+    },
+    /// The plant could not be built.
+    #[error("plant: {0}")]
+    Build(#[from] BuildError),
+    /// The plant failed (a singular configuration).
+    #[error("plant: {0}")]
+    Plant(#[from] PlantError),
+    /// The controller could not be built or failed outside the sensor checks.
+    #[error("controller: {0}")]
+    Control(#[from] ControlError),
+    /// No seated pose.
+    #[error(transparent)]
+    Initial(#[from] InitialError),
+    /// A dynamics call failed.
+    #[error("dynamics: {0}")]
+    Dynamics(#[from] exo_dynamics::DynError),
+}
+
+fn load_model(path: &Path) -> Result<Model, SimError> {
+    Model::from_urdf_file(path, Base::Floating).map_err(|source| SimError::Urdf { path: path.to_path_buf(), source })
+}
+
+/// Runs `scenario` with the repository at `root` (motion files, URDFs), calling `progress` with
+/// the fraction done every 100 ticks.
+pub fn simulate(
+    root: &Path,
+    scenario: &Scenario,
+    settings: &RunSettings,
+    progress: &mut dyn FnMut(f64),
+) -> Result<Run, SimError> {
+    scenario.validate()?;
+    let motion = Motion::load(scenario.motion_path(root))?;
+    let controller_urdf = root.join(&motion.meta.urdf.file);
+    motion.check_urdf(&controller_urdf)?;
+    let controller_model = load_model(&controller_urdf)?;
+    let plant_urdf = scenario.user.urdf(root);
+    let plant_model = load_model(&plant_urdf)?;
+
+    let f = &motion.meta.friction;
+    let mut plant_settings = settings.plant;
+    if plant_settings.friction == crate::plant::Friction::default() {
+        plant_settings.friction =
+            crate::plant::Friction { mu_feet: f.mu_feet, mu_chair: f.mu_chair, gamma_feet: f.gamma_feet_m };
+    }
+    let mut plant = Plant::new(plant_model.clone(), plant_settings)?;
+    let chair_height = scenario.chair_height.unwrap_or(motion.meta.chair_height_m);
+    let first = motion.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
+    let q0 = if scenario.chair_height.is_some() {
+        seated_pose(&plant_model, &first.q, chair_height)?
+    } else {
+        first.q.to_vec()
+    };
+    plant.set_state(&q0, &[0.0; 18], 0.0)?;
+    plant.set_contacts(ContactSet::Sitting)?;
+    let mut ctrl = Controller::new(&controller_model, &motion, &settings.controller)?;
+
+    let duration = scenario.duration.unwrap_or(motion.duration() + SETTLE_S);
+    let dt = plant_settings.dt;
+    let ticks = (duration / dt).round().max(1.0) as usize;
+    let factors = scenario.torque_deficiency.map_or([1.0; 12], |d| d.factors());
+    let spasticity = scenario.spasticity.map_or([0.0; 12], |s| s.joint_torque());
+    let scale = scenario.user_force.scale();
+    let mut geometry = Geometry::new(&plant_model)?;
+    let mut samples = Vec::with_capacity(ticks);
+    let mut lift_off = None;
+    let mut max_drift: f64 = 0.0;
+    let start = Instant::now();
+    for k in 0..ticks {
+        let t = plant.t();
+        let s = plant.sensors()?;
+        let mut sensors =
+            Sensors { q: [0.0; 18], qdot: [0.0; 18], foot_forces: [s.feet.right, s.feet.left], seat_force: None };
+        sensors.q.copy_from_slice(plant.q());
+        sensors.qdot.copy_from_slice(plant.v());
+        let fault = ctrl.step(&sensors, t).is_err();
+        let cmd = *ctrl.command();
+        let zeta_star = match cmd.phase {
+            Phase::Stopping => [0.0; 3],
+            _ => ctrl.active().feedforward(t).1,
+        };
+        let zeta_applied = zeta_star.map(|z| scale * z);
+        let mut u_applied = cmd.u;
+        for (u, f) in u_applied.iter_mut().zip(factors) {
+            *u *= f;
+        }
+        let report = plant.step(&Inputs::new(&u_applied, &zeta_applied).with_joint_torque(&spasticity))?;
+        if let Some(l) = report.lift_off {
+            lift_off = Some(l.time);
+        }
+        max_drift = max_drift.max(plant.constraint_drift()?.position_m);
+        let eval = plant.last_evaluation().copied().ok_or(PlantError::Argument {
+            arg: "state",
+            value: f64::NAN,
+            rule: "no evaluation after a step",
+        })?;
+        let mut sample = Sample {
+            t: plant.t(),
+            phase: cmd.phase,
+            domain: cmd.domain,
+            t_bez: cmd.t_bez,
+            q: [0.0; 18],
+            qdot: [0.0; 18],
+            qddot: eval.qdd,
+            u: cmd.u,
+            u_applied,
+            zeta_expected: cmd.zeta,
+            zeta_applied,
+            contacts: plant.contacts(),
+            gamma: eval.wrenches.gamma,
+            zmp: [f64::NAN; 2],
+            com: [0.0; 3],
+            y: cmd.y,
+            ny: cmd.ny,
+            status: cmd.status,
+            iterations: cmd.iterations,
+            fallback: cmd.fallback,
+            fault,
+        };
+        sample.q.copy_from_slice(plant.q());
+        sample.qdot.copy_from_slice(plant.v());
+        geometry.fill(&plant_model, &mut sample)?;
+        samples.push(sample);
+        if k % 100 == 0 {
+            progress(k as f64 / ticks as f64);
+        }
+    }
+    progress(1.0);
+    let wall_s = start.elapsed().as_secs_f64();
+    Ok(Run {
+        scenario: scenario.clone(),
+        motion,
+        plant_urdf,
+        chair_height,
+        samples,
+        lift_off,
+        violations: *plant.violations(),
+        max_drift_m: max_drift,
+        wall_s,
+        sim_s: ticks as f64 * dt,
+    })
+}
+
+/// The frames a sample's ZMP and CoM need.
+struct Geometry {
+    data: Data,
+    frames: [exo_dynamics::FrameId; 4],
+}
+
+impl Geometry {
+    fn new(model: &Model) -> Result<Self, SimError> {
+        let id = |n: &'static str| model.frame_id(n).ok_or(SimError::Control(ControlError::MissingFrame { name: n }));
+        Ok(Geometry {
+            data: Data::new(model),
+            frames: [id("r_sole")?, id("l_sole")?, id("sitting_point")?, id("torso_top")?],
+        })
+    }
+
+    /// CoM and ZMP (DESIGN.md: total force f and moment n about the origin of the contact
+    /// wrenches and the user force; P = (-n_y / f_z, n_x / f_z)).
+    fn fill(&mut self, model: &Model, s: &mut Sample) -> Result<(), SimError> {
+        let d = &mut self.data;
+        s.com.copy_from_slice(center_of_mass(model, d, &s.q)?.as_slice());
+        let mut f = Vector3::zeros();
+        let mut n = Vector3::zeros();
+        for (k, frame) in self.frames[..2].iter().enumerate() {
+            let p = frame_placement(model, d, &s.q, *frame)?.translation;
+            let w = &s.gamma[6 * k..6 * k + 6];
+            let force = Vector3::new(w[0], w[1], w[2]);
+            f += force;
+            n += p.cross(&force) + Vector3::new(w[3], w[4], w[5]);
+        }
+        if s.contacts == ContactSet::Sitting {
+            let p = frame_placement(model, d, &s.q, self.frames[2])?.translation;
+            let force = Vector3::new(s.gamma[12], s.gamma[13], s.gamma[14]);
+            f += force;
+            n += p.cross(&force);
+        }
+        let top = frame_placement(model, d, &s.q, self.frames[3])?;
+        let zeta = top.rotation * Vector3::from(s.zeta_applied);
+        f += zeta;
+        n += top.translation.cross(&zeta);
+        if f.z > 0.0 {
+            s.zmp = [-n.y / f.z, n.x / f.z];
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,179 @@
+//! The files of a run: `summary.json` ([`crate::metrics::Summary`]), `report.md` with its PNG
+//! plots, and `run.mcap` (the Foxglove log, [`run_log`]).
+
+pub mod plots;
+pub mod run_log;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::closed_loop::Run;
+use crate::metrics::{
+    Summary, CHAIR_FRICTION_TOLERANCE_N, FEET_TOLERANCE, JOINT_TOLERANCE_DEG, PITCH_ACC_BAND_DEG_S2,
+    STEADY_STATE_TOLERANCE, ZMP_TOLERANCE_M,
+};
+
+/// Why the outputs could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// A file could not be written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The summary could not be serialised.
+    #[error("summary.json: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A plot could not be drawn.
+    #[error("plot {name}: {message}")]
+    Plot {
+        /// The plot's file name.
+        name: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The MCAP log could not be written.
+    #[error("run.mcap: {0}")]
+    Mcap(String),
+}
+
+pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    std::fs::write(path, bytes).map_err(|source| OutputError::Io { path: path.to_path_buf(), source })
+}
+
+/// Writes `summary.json`, `report.md`, the plots and `run.mcap` into `dir` (created if
+/// needed); returns the files written. `root` is the repository (the URDFs the log names).
+pub fn write_all(run: &Run, summary: &Summary, dir: &Path, root: &Path) -> Result<Vec<PathBuf>, OutputError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
+    let mut files = Vec::new();
+    let json = dir.join("summary.json");
+    write_file(&json, (serde_json::to_string_pretty(summary)? + "\n").as_bytes())?;
+    files.push(json);
+    let plots = plots::draw_all(run, dir)?;
+    let report = dir.join("report.md");
+    write_file(&report, report_markdown(summary, &plots).as_bytes())?;
+    files.push(report);
+    files.extend(plots.iter().map(|(p, _)| p.clone()));
+    let log = dir.join("run.mcap");
+    run_log::write(run, &log, root)?;
+    files.push(log);
+    Ok(files)
+}
+
+/// The short metrics table printed at the end of `exo-sim stand` and opening the report.
+pub fn metrics_table(s: &Summary) -> String {
+    let v = &s.violations;
+    let rows: Vec<(String, String, String)> = vec![
+        ("max tracking error (SU)".into(), format!("{:.2e}", s.max_tracking_error), "-".into()),
+        (
+            "SP steady-state error".into(),
+            format!("{:.4} m / {:.4} rad", s.max_steady_state_error_pos_m, s.max_steady_state_error_angle_rad),
+            format!("<= {} m / {} rad", STEADY_STATE_TOLERANCE[0], STEADY_STATE_TOLERANCE[1]),
+        ),
+        (
+            "torso pitch acceleration".into(),
+            format!("{:.0} .. {:.0} deg/s^2", s.min_pitch_acc_deg_s2, s.max_pitch_acc_deg_s2),
+            format!("{} .. {}", PITCH_ACC_BAND_DEG_S2[0], PITCH_ACC_BAND_DEG_S2[1]),
+        ),
+        ("max user force (both hands)".into(), format!("{:.1} N", s.max_user_force_n), "-".into()),
+        ("min ZMP margin".into(), format!("{:.3} m", s.min_zmp_margin_m), format!("ZMP excess <= {ZMP_TOLERANCE_M} m")),
+        (
+            "feet friction excess x / y".into(),
+            format!("{:.3} / {:.3} N", v.friction_feet_n.x, v.friction_feet_n.y),
+            format!("<= {FEET_TOLERANCE}"),
+        ),
+        (
+            "chair friction excess x / y".into(),
+            format!("{:.3} / {:.3} N", v.friction_chair_n.x, v.friction_chair_n.y),
+            format!("<= {CHAIR_FRICTION_TOLERANCE_N}"),
+        ),
+        ("feet torsion excess".into(), format!("{:.3} N m", v.torsion_feet_nm), format!("<= {FEET_TOLERANCE}")),
+        ("joint limit excess (Table 7)".into(), format!("{:.3} deg", v.joint_deg), format!("<= {JOINT_TOLERANCE_DEG}")),
+        ("torque excess (Table 8)".into(), format!("{:.3} N m", v.torque_nm), "0".into()),
+        ("foot lift-off".into(), format!("{}", v.foot_lift_off), "false".into()),
+        (
+            "QP fallbacks / holds / max iterations".into(),
+            format!("{} / {} / {}", s.qp.fallbacks, s.qp.holds, s.qp.max_iterations),
+            "-".into(),
+        ),
+        (
+            "final CoM height".into(),
+            format!("{:.3} m", s.final_com_height_m),
+            format!("nominal {:.3}", s.nominal_final_com_height_m),
+        ),
+        ("real-time factor".into(), format!("{:.1}x", s.realtime_factor), "-".into()),
+    ];
+    let w0 = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
+    let w1 = rows.iter().map(|r| r.1.len()).max().unwrap_or(0);
+    let mut out = String::new();
+    for (a, b, c) in rows {
+        let _ = writeln!(out, "  {a:<w0$}  {b:<w1$}  {c}");
+    }
+    out
+}
+
+/// `SUCCESS` or `FAILED: reasons`.
+pub fn verdict(s: &Summary) -> String {
+    if s.success {
+        format!("SUCCESS: {} stood up ({} user, chair {:.2} m)", s.motion, s.user, s.chair_height_m)
+    } else {
+        format!("FAILED: {}", s.failures.join("; "))
+    }
+}
+
+fn report_markdown(s: &Summary, plots: &[(PathBuf, String)]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "# Closed-loop run: {}\n", s.motion);
+    let _ = writeln!(out, "**{}**\n", verdict(s));
+    let _ = writeln!(
+        out,
+        "User model `{}`, chair height {:.3} m, user force {}, spasticity {}, torque deficiency {}; {:.2} s simulated.\n",
+        s.user,
+        s.chair_height_m,
+        s.user_force,
+        s.spasticity.as_deref().unwrap_or("none"),
+        s.torque_deficiency.as_deref().unwrap_or("none"),
+        s.duration_s
+    );
+    let _ = writeln!(out, "## Metrics (Section VII-A)\n\n```\n{}```\n", metrics_table(s));
+    let _ = writeln!(out, "## Stages\n");
+    let _ = writeln!(
+        out,
+        "| stage | motion domain | start (s) | end (s) | max \\|y\\| | pitch acc (deg/s^2) | max user force (N) | min ZMP margin (m) | feet friction (N) | chair friction (N) |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
+    for d in &s.domains {
+        let v = &d.violations;
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.3} | {:.3} | {:.2e} | {:.0} .. {:.0} | {:.1} | {:.3} | {:.3} / {:.3} | {:.3} / {:.3} |",
+            d.name,
+            d.motion_domain,
+            d.start,
+            d.end,
+            d.max_tracking_error,
+            d.min_pitch_acc_deg_s2,
+            d.max_pitch_acc_deg_s2,
+            d.max_user_force_n,
+            d.min_zmp_margin_m,
+            v.friction_feet_n.x,
+            v.friction_feet_n.y,
+            v.friction_chair_n.x,
+            v.friction_chair_n.y
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nThe plant left the chair at {}.\n",
+        s.lift_off_s.map_or("no time".into(), |t| format!("{t:.4} s"))
+    );
+    let _ = writeln!(out, "## Plots\n");
+    for (path, caption) in plots {
+        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
+        let _ = writeln!(out, "![{caption}]({name})\n\n*{caption}*\n");
+    }
+    out
+}

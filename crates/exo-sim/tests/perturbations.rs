@@ -1,0 +1,104 @@
+//! The perturbations of Section VII act as stated: the seated pose re-solved for another chair
+//! height, the user force scaled or removed, spasticity as an extra knee torque the controller
+//! must fight, torque deficiency as a factor on the delivered torques, another plant model.
+//! Short runs (the sitting domain) so that the checks stay cheap; the full robustness study is
+//! the robustness issue's.
+
+use std::path::{Path, PathBuf};
+
+use exo_dynamics::urdf::Base;
+use exo_dynamics::{frame_placement, Data, Model};
+use exo_sim::closed_loop::{simulate, Run, RunSettings};
+use exo_sim::initial::seated_pose;
+use exo_sim::scenario::{joint_slot, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run_for(duration: f64, scenario: Scenario) -> Run {
+    simulate(&root(), &Scenario { duration: Some(duration), ..scenario }, &RunSettings::default(), &mut |_| {})
+        .expect("run")
+}
+
+fn run(scenario: Scenario) -> Run {
+    run_for(0.5, scenario)
+}
+
+#[test]
+fn the_seated_pose_is_resolved_for_the_chair_height() {
+    let model = Model::from_urdf_file(root().join("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
+    let motion = exo_control::Motion::load(root().join("trajectories/chair_to_stand.mcap")).expect("motion");
+    let q0 = motion.domains[0].knots[0].q;
+    let mut data = Data::new(&model);
+    let pose = |q: &[f64], name: &str, data: &mut Data| {
+        frame_placement(&model, data, q, model.frame_id(name).expect("frame")).expect("placement")
+    };
+    for h in [0.5, 0.6, 0.7] {
+        let q = seated_pose(&model, &q0, h).expect("pose");
+        assert!((pose(&q, "sitting_point", &mut data).translation.z - h).abs() < 1e-9, "h {h}");
+        for sole in ["l_sole", "r_sole"] {
+            let (a, b) = (pose(&q, sole, &mut data), pose(&q0, sole, &mut data));
+            assert!((a.translation - b.translation).norm() < 1e-9, "h {h}: {sole} moved");
+            assert!((a.rotation - b.rotation).norm() < 1e-9, "h {h}: {sole} turned");
+        }
+        assert!((q[4] - q0[4]).abs() < 1e-12, "h {h}: the torso pitch is the motion's");
+    }
+    // The motion's own height gives its own first knot back.
+    let q = seated_pose(&model, &q0, motion.meta.chair_height_m).expect("pose");
+    assert!(q.iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-9));
+    // Out of the legs' reach: a typed error, no panic.
+    assert!(seated_pose(&model, &q0, 1.5).is_err());
+}
+
+#[test]
+fn the_user_force_is_scaled_or_removed() {
+    // 2 s: into standing, where the optimum's user force is largest.
+    let nominal = run_for(2.0, Scenario::default());
+    let zero = run_for(2.0, Scenario { user_force: UserForce::Zero, ..Scenario::default() });
+    let half = run_for(2.0, Scenario { user_force: UserForce::Scaled(0.5), ..Scenario::default() });
+    assert!(zero.samples.iter().all(|s| s.zeta_applied == [0.0; 3]));
+    let peak =
+        |r: &Run| r.samples.iter().map(|s| s.zeta_applied[0].abs() + s.zeta_applied[2].abs()).fold(0.0, f64::max);
+    assert!(peak(&nominal) > 1.0, "the nominal user pushes");
+    // Identical until the runs part (the first tick), then each applies its own fraction of zeta*.
+    for (a, b) in nominal.samples.iter().zip(&half.samples).take(1) {
+        for i in 0..3 {
+            assert!((b.zeta_applied[i] - 0.5 * a.zeta_applied[i]).abs() < 1e-9);
+        }
+    }
+    // The controller still expects the nominal force.
+    assert!(zero.samples.iter().any(|s| s.zeta_expected.iter().any(|z| z.abs() > 1.0)));
+}
+
+#[test]
+fn spasticity_and_torque_deficiency_act_on_the_knees() {
+    let nominal = run(Scenario::default());
+    let both = Spasticity::parse("both:15").expect("spasticity");
+    let spastic = run(Scenario { spasticity: Some(both), ..Scenario::default() });
+    let (l, r) = (joint_slot("l_knee").expect("l_knee"), joint_slot("r_knee").expect("r_knee"));
+    // The controller, which does not model the spasticity, answers the tracking error it causes
+    // with extension torque (part of the flexion torque the contacts' internal forces take
+    // while seated).
+    let last = |run: &Run| *run.samples.last().expect("samples");
+    let (a, b) = (last(&nominal), last(&spastic));
+    for k in [l, r] {
+        let du = b.u[k] - a.u[k];
+        assert!(du < -1.0, "knee {k}: the command moved by {du:.2} N m");
+    }
+    let weak = TorqueDeficiency::parse("r_knee:0.15").expect("deficiency");
+    let deficient = run(Scenario { torque_deficiency: Some(weak), ..Scenario::default() });
+    for s in &deficient.samples {
+        assert!((s.u_applied[r] - 0.85 * s.u[r]).abs() < 1e-12);
+        assert_eq!(s.u_applied[l], s.u[l]);
+    }
+}
+
+#[test]
+fn another_plant_model_and_chair_height_run() {
+    let heavy =
+        run(Scenario { user: UserChoice::Named("user3".into()), chair_height: Some(0.65), ..Scenario::default() });
+    assert!(heavy.plant_urdf.ends_with("exo_user3.urdf"));
+    assert_eq!(heavy.chair_height, 0.65);
+    assert!(heavy.samples.iter().all(|s| s.u.iter().all(|u| u.is_finite())));
+}

@@ -1,0 +1,69 @@
+//! `exo-sim stand`: bad input exits non-zero with a clear message and no panic; a short run
+//! writes every output with the documented summary fields.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn exo_sim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_exo-sim")).args(args).output().expect("run exo-sim")
+}
+
+fn refused(args: &[&str], needle: &str) {
+    let out = exo_sim(args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(stderr.contains(needle), "{args:?}: stderr lacks {needle:?}:\n{stderr}");
+    assert!(!stderr.contains("panicked"), "{args:?} panicked:\n{stderr}");
+}
+
+#[test]
+fn bad_input_is_refused_with_a_message() {
+    refused(&["stand", "--user", "user9"], "nominal, user1, user2, user3");
+    refused(&["stand", "--chair-height", "-0.5"], "--chair-height");
+    refused(&["stand", "--motion", "chair"], "chair-to-stand or chair-to-crouch-to-stand");
+    refused(&["stand", "--spasticity", "middle"], "left, right or both");
+    refused(&["stand", "--torque-deficiency", "r_elbow"], "joint names");
+    refused(&["stand", "--motion-file", "no/such/motion.mcap"], "no/such/motion.mcap");
+    refused(&["stand", "--user", "no/such/model.urdf"], "no/such/model.urdf");
+}
+
+#[test]
+fn a_short_run_writes_every_output() {
+    let dir: PathBuf = std::env::temp_dir().join(format!("exo-stand-{}", std::process::id()));
+    let out = exo_sim(&["stand", "--duration", "0.3", "--out", dir.to_str().expect("utf-8 path")]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    // 0.3 s does not stand up: the run ends FAILED (exit 3) with the reason.
+    assert_eq!(out.status.code(), Some(3), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.lines().last().is_some_and(|l| l.starts_with("FAILED: stage sequence")), "{stdout}");
+    for f in ["summary.json", "report.md", "run.mcap"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("read")).expect("json");
+    for key in [
+        "motion",
+        "success",
+        "domains",
+        "max_tracking_error",
+        "max_steady_state_error_pos_m",
+        "max_steady_state_error_angle_rad",
+        "max_pitch_acc_deg_s2",
+        "min_pitch_acc_deg_s2",
+        "max_user_force_n",
+        "violations",
+        "qp",
+        "realtime_factor",
+        "final_com_height_m",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    for key in ["joint_deg", "friction_feet_n", "friction_chair_n", "zmp_m", "torque_nm", "foot_lift_off"] {
+        assert!(s["violations"].get(key).is_some(), "violations lacks {key}");
+    }
+    for key in ["ticks", "fallbacks", "max_iterations"] {
+        assert!(s["qp"].get(key).is_some(), "qp lacks {key}");
+    }
+    assert_eq!(s["success"], false);
+    assert_eq!(s["qp"]["ticks"], 300);
+    let _ = std::fs::remove_dir_all(&dir);
+}
