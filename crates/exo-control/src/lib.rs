@@ -1,9 +1,16 @@
 //! exo-control: the real-time QP input-output controllers (SU, SP) and the hybrid
 //! supervisor of the sit-to-stand motions (Mungai & Grizzle 2021, Sections IV and VI).
 //!
-//! The controller itself (to come, the exo-control issue) is `no_std`-friendly real-time
-//! code. The `std` feature (on by default) adds [`motion`], the loader of the nominal
-//! motions' MCAP files.
+//! Without the `std` feature (on by default) the crate is `no_std` and holds the outputs layer:
+//! [`outputs`] (virtual constraints, the set-point and literature output sets with the CoM rows,
+//! tracking errors) and [`bezier`] (h_d(t), re-anchoring), all fixed-size and allocation-free.
+//! What needs `std`, and why:
+//! - `qp`: Clarabel 0.11.1 is a `std` crate (its solver keeps `std::time::Instant` timers in
+//!   hash maps, its settings and errors use `String` and `serde_json`); there is no `no_std`
+//!   build of it;
+//! - `controller` (the SU and SP QPs, the supervisor): it solves with `qp`, nothing else of it
+//!   needs `std` (fixed-size nalgebra matrices; its `Vec`s are sized once in the constructors);
+//! - `motion`: the MCAP motion files (file IO, zstd, JSON, SHA-256).
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 

@@ -184,3 +184,47 @@ fn a_warm_updated_domain_qp_matches_a_fresh_one() {
     let total: usize = motion.domains.iter().map(|d| d.knots.len()).sum();
     assert!(compared * 10 >= total * 8, "only {compared} of {total} knots solved without fallback");
 }
+
+#[test]
+fn literature_outputs_plug_into_the_same_qp() {
+    use exo_control::bezier::BezierOutputs;
+    use exo_control::outputs::{OutputSet, OutputTerms};
+    let (model, motion) = load("trajectories/chair_to_stand.mcap");
+    let d = &motion.domains[1];
+    let mut data = exo_dynamics::Data::new(&model);
+    let mut terms = OutputTerms::new();
+    for set in [OutputSet::Literature1, OutputSet::Literature2] {
+        // Their desired evolution: the straight line from the first knot's outputs to the last's.
+        let mut ends = Vec::new();
+        for k in [&d.knots[0], &d.knots[d.knots.len() - 1]] {
+            set.evaluate(&model, &mut data, &k.q, &k.qdot, &mut terms).expect("outputs");
+            ends.push(terms.h().to_vec());
+        }
+        let rows: Vec<Vec<f64>> =
+            (0..6).map(|r| vec![ends[0][r], 0.5 * (ends[0][r] + ends[1][r]), ends[1][r]]).collect();
+        let bezier = BezierOutputs::new(&rows, d.t_start, d.duration).expect("bezier");
+        let mut dc = DomainController::su_with_outputs(
+            &model,
+            d,
+            &motion.meta,
+            None,
+            set.clone(),
+            bezier,
+            &DomainSettings::default(),
+        )
+        .expect("controller");
+        assert_eq!((dc.ny(), dc.pattern().m_eq()), (6, 6), "{set:?}");
+        for k in &d.knots {
+            let c = *dc.step(k.t, &k.q, &k.qdot).expect("step");
+            assert!(c.u.iter().zip(TABLE8_TORQUE_MAX_NM).all(|(u, m)| u.is_finite() && u.abs() <= m), "{set:?}");
+            if c.fallback == Fallback::None {
+                let t = dc.output_terms();
+                let jq = t.jacobian() * dc.expected_qddot();
+                for r in 0..6 {
+                    let res = (jq[r] + t.jdot_qdot()[r] - dc.output_acceleration()[r]).abs();
+                    assert!(res < 1e-6, "{set:?} t {}: equality row {r} residual {res:.2e}", k.t);
+                }
+            }
+        }
+    }
+}

@@ -4,11 +4,13 @@
 //! `S Gamma + W zeta_world <= 0`. With Gamma = G0 + Gx x and zeta_world = R zeta they become
 //! rows in x (see [`super::DomainController`]).
 //!
-//! Per foot (wrench `[Fx, Fy, Fz, Mx, My, Mz]` at the sole centre, world axes), 7 rows:
-//! `-Fz <= 0`, `+-Fx - mu/sqrt(2) Fz <= 0`, `+-Fy - mu/sqrt(2) Fz <= 0`, `+-Mz - gamma Fz <= 0`.
-//! The chair (force `[Fx, Fy, Fz]` at the sitting point), 5 rows: the same without torsion,
-//! with mu_chair. NOTE: `-Fz <= 0` is implied by the two friction rows of each axis; it is kept
-//! as the paper lists it (removing it is a formulation step for the tick budget).
+//! Per foot (wrench `[Fx, Fy, Fz, Mx, My, Mz]` at the sole centre, world axes), 6 rows:
+//! `+-Fx - mu/sqrt(2) Fz <= 0`, `+-Fy - mu/sqrt(2) Fz <= 0`, `+-Mz - gamma Fz <= 0`. The chair
+//! (force `[Fx, Fy, Fz]` at the sitting point), 4 rows: the same without torsion, with
+//! mu_chair. Unilateral contact, `Fz >= 0`, is not a row of its own: the two friction rows of an
+//! axis add up to `-2 mu/sqrt(2) Fz <= 0` (mu > 0), so it holds whenever they do (a redundant
+//! row costs the interior-point method a slack and a dual for nothing: one step of the tick
+//! budget, benches/README.md).
 //!
 //! ZMP (DESIGN.md, trajectories/README.md): the total force f and moment n about the world
 //! origin of the feet's and chair's wrenches and of the user's force at the torso top;
@@ -29,9 +31,9 @@ pub const MAX_POLYGON_VERTICES: usize = 16;
 /// The most wrench rows: two feet (7 each), the chair (5) and the polygon's edges.
 pub const MAX_WRENCH_ROWS: usize = 2 * FOOT_ROWS + CHAIR_ROWS + MAX_POLYGON_VERTICES;
 /// Rows per foot.
-pub const FOOT_ROWS: usize = 7;
+pub const FOOT_ROWS: usize = 6;
 /// Rows of the chair.
-pub const CHAIR_ROWS: usize = 5;
+pub const CHAIR_ROWS: usize = 4;
 
 /// A convex polygon as half-planes `a . P <= b` (one per edge, a the outward normal).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,12 +124,11 @@ impl ContactRows {
             let Some((contact, o, _)) = elim.contact(k) else { continue };
             let (fx, fy, fz) = (o, o + 1, o + 2);
             let mu = if contact == Contact::Chair { mu_chair } else { mu_feet } / core::f64::consts::SQRT_2;
-            rows.s[(r, fz)] = -1.0;
             for (i, (axis, sign)) in [(fx, 1.0), (fx, -1.0), (fy, 1.0), (fy, -1.0)].into_iter().enumerate() {
-                rows.s[(r + 1 + i, axis)] = sign;
-                rows.s[(r + 1 + i, fz)] = -mu;
+                rows.s[(r + i, axis)] = sign;
+                rows.s[(r + i, fz)] = -mu;
             }
-            r += 5;
+            r += 4;
             if contact != Contact::Chair {
                 let mz = o + 5;
                 for sign in [1.0, -1.0] {

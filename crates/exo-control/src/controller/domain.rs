@@ -235,8 +235,9 @@ struct Feedforward {
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Reference {
-    /// SU: the virtual constraints against the Bezier, with the knots' feedforward.
-    Bezier { vc: VirtualConstraints, bezier: BezierOutputs, feedforward: Vec<Feedforward> },
+    /// SU: the outputs (the motion's virtual constraints, or a literature set) against the
+    /// Bezier, with the knots' feedforward; `data` for the outputs' CoM rows.
+    Bezier { outputs: OutputSet, data: Data, bezier: BezierOutputs, feedforward: Vec<Feedforward> },
     /// SP: the set-point outputs held at `target`.
     SetPoint(SetPoint),
 }
@@ -325,18 +326,37 @@ impl DomainController {
         polygon: Option<ZmpPolygon>,
         settings: &DomainSettings,
     ) -> Result<DomainController, ControlError> {
-        let first = domain.knots.first().ok_or(ControlError::NoKnots)?;
-        let vc = VirtualConstraints::from_domain(domain)?;
+        let outputs = OutputSet::VirtualConstraints(VirtualConstraints::from_domain(domain)?);
         let bezier = BezierOutputs::from_domain(domain)?;
-        if bezier.ny() != vc.ny() {
+        Self::su_with_outputs(model, domain, meta, polygon, outputs, bezier, settings)
+    }
+
+    /// As [`DomainController::su`] with other outputs and their desired evolution: the outputs
+    /// are data, so the literature baselines of eq. 36 ([`OutputSet::Literature1`],
+    /// [`OutputSet::Literature2`]) plug into the same QP (their Bezier, e.g. fitted to the
+    /// domain's knots, is the caller's).
+    pub fn su_with_outputs(
+        model: &Model,
+        domain: &Domain,
+        meta: &Meta,
+        polygon: Option<ZmpPolygon>,
+        outputs: OutputSet,
+        bezier: BezierOutputs,
+        settings: &DomainSettings,
+    ) -> Result<DomainController, ControlError> {
+        let first = domain.knots.first().ok_or(ControlError::NoKnots)?;
+        if bezier.ny() != outputs.ny() {
             return Err(ControlError::Outputs(crate::outputs::OutputError::OutputsDiffer {
                 arg: "bezier",
-                expected: vc.ny(),
+                expected: outputs.ny(),
                 got: bezier.ny(),
             }));
         }
+        if outputs.uses_model() {
+            outputs.check_model(model)?;
+        }
         let feedforward = domain.knots.iter().map(|k| Feedforward { t: k.t, u: k.u, zeta: k.zeta_torso }).collect();
-        let reference = Reference::Bezier { vc, bezier, feedforward };
+        let reference = Reference::Bezier { outputs, data: Data::new(model), bezier, feedforward };
         let polygon = support_polygon(meta, polygon.unwrap_or(domain.zmp_polygon));
         Self::build(
             Law::Su,
@@ -412,7 +432,7 @@ impl DomainController {
         let f = &meta.friction;
         let rows = ContactRows::new(&elim, f.mu_feet, f.mu_chair, f.gamma_feet_m, HalfPlanes::from_polygon(polygon)?)?;
         let ny = match &reference {
-            Reference::Bezier { vc, .. } => vc.ny(),
+            Reference::Bezier { outputs, .. } => outputs.ny(),
             Reference::SetPoint(_) => MAX_OUTPUTS,
         };
         settings.gains.validate(ny)?;
@@ -555,10 +575,11 @@ impl DomainController {
     pub fn start(&mut self, t0: f64, q: &[f64], qdot: &[f64], mode: Reanchor) -> Result<(), ControlError> {
         check_finite("q", q, NV)?;
         check_finite("qdot", qdot, NV)?;
-        match &mut self.asm.reference {
-            Reference::Bezier { vc, bezier, .. } => {
-                vc.evaluate(q, qdot, &mut self.asm.terms)?;
-                bezier.reanchor_to(t0, &self.asm.terms, mode)?;
+        let Assembly { model, reference, terms, .. } = &mut self.asm;
+        match reference {
+            Reference::Bezier { outputs, data, bezier, .. } => {
+                outputs.evaluate(model, data, q, qdot, terms)?;
+                bezier.reanchor_to(t0, terms, mode)?;
             }
             Reference::SetPoint(sp) => {
                 sp.integral = 0.0;
@@ -774,8 +795,8 @@ impl Assembly {
         self.elim.update(&self.model, q, qdot)?;
         self.rows.update(&self.elim);
         match &mut self.reference {
-            Reference::Bezier { vc, bezier, .. } => {
-                vc.evaluate(q, qdot, &mut self.terms)?;
+            Reference::Bezier { outputs, data, bezier, .. } => {
+                outputs.evaluate(&self.model, data, q, qdot, &mut self.terms)?;
                 bezier.evaluate(t, &mut self.desired)?;
             }
             Reference::SetPoint(sp) => {
