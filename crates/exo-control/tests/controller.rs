@@ -152,6 +152,31 @@ fn an_impossible_qp_falls_back_and_says_so() {
 }
 
 #[test]
+fn with_no_solvable_qp_the_last_command_is_held_within_limits() {
+    let (model, mut motion) = load("trajectories/chair_to_stand.mcap");
+    let d = motion.domains[0].clone();
+    let k = &d.knots[5];
+    let good = {
+        let mut dc =
+            DomainController::su(&model, &d, &motion.meta, None, &DomainSettings::default()).expect("controller");
+        *dc.step(k.t, &k.q, &k.qdot).expect("step")
+    };
+    // Frictionless contacts and no torque: the seated posture's contact forces cannot be met
+    // by any x, with or without the equality rows.
+    motion.meta.friction.mu_feet = 1e-9;
+    motion.meta.friction.mu_chair = 1e-9;
+    motion.meta.friction.gamma_feet_m = 1e-9;
+    motion.meta.user.mass_kg = 1e-4;
+    let settings = DomainSettings { torque_max_nm: [1e-3; 12], ..DomainSettings::default() };
+    let mut dc = DomainController::su(&model, &d, &motion.meta, None, &settings).expect("controller");
+    dc.set_last_command(&good.u, &good.zeta);
+    let c = *dc.step(k.t, &k.q, &k.qdot).expect("step");
+    assert_eq!(c.fallback, Fallback::Hold, "status {:?}", c.status);
+    assert!(c.u.iter().all(|u| u.is_finite() && u.abs() <= 1e-3), "held torques clamped to the bounds");
+    assert!(c.zeta.iter().all(|z| z.is_finite()));
+}
+
+#[test]
 fn a_warm_updated_domain_qp_matches_a_fresh_one() {
     let (model, motion) = load("trajectories/chair_to_crouch_to_stand.mcap");
     let mut compared = 0;
