@@ -155,7 +155,7 @@ pub struct Command {
     pub zmp: [f64; 2],
     /// The chair force used by the sitting guard, N (seat sensor or estimate).
     pub chair_force_n: f64,
-    /// A sensor fault found this tick (the command is then the safe one).
+    /// A fault found this tick, sensor or model (the command is then the safe one).
     pub fault: Option<ControlError>,
 }
 
@@ -299,8 +299,8 @@ impl Controller {
     }
 
     /// One tick at time `t` (s, the motion's clock: the first tick starts the first domain).
-    /// On a sensor fault: the error, and [`Controller::command`] is the safe command (last
-    /// torques, clamped; `fault` set). Allocation-free (but for Clarabel's own allocation in a
+    /// On a sensor fault, or a failure of the model terms at the state: the error, and
+    /// [`Controller::command`] is the safe command (last torques, clamped; `fault` set). Allocation-free (but for Clarabel's own allocation in a
     /// solve) and panic-free.
     pub fn step(&mut self, sensors: &Sensors, t: f64) -> Result<&Command, ControlError> {
         if let Err(e) = self.check(sensors, t) {
@@ -309,7 +309,9 @@ impl Controller {
         }
         let (q, qdot) = (&sensors.q, &sensors.qdot);
         if !self.started {
-            self.stages[0].ctrl.start(t, q, qdot, self.settings.reanchor)?;
+            if let Some(first) = self.stages.first_mut() {
+                first.ctrl.start(t, q, qdot, self.settings.reanchor)?;
+            }
             self.started = true;
         }
         let chair = self.chair_force(sensors);
@@ -322,7 +324,14 @@ impl Controller {
         };
         let t_bez = dc.phase(t).unwrap_or(f64::NAN);
         let ny = dc.ny();
-        let d = *dc.step(t, q, qdot)?;
+        let d = match dc.step(t, q, qdot) {
+            Ok(d) => *d,
+            Err(e) => {
+                // A model failure at this state (a singular D, say): the safe command too.
+                self.safe_command(t, e);
+                return Err(e);
+            }
+        };
         self.command = command_of(&d, t, phase, domain, t_bez, ny, chair);
         Ok(&self.command)
     }
@@ -385,7 +394,9 @@ impl Controller {
         let (u, zeta) = (self.command.u, self.command.zeta);
         if next < self.stages.len() {
             let (head, tail) = self.stages.split_at_mut(next);
-            let (prev, new) = (&head[next - 1], &mut tail[0]);
+            let (Some(prev), Some(new)) = (head.last(), tail.first_mut()) else {
+                return Ok(());
+            };
             if new.continues {
                 new.ctrl.continue_from(&prev.ctrl)?;
             } else {
