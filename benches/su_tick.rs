@@ -44,7 +44,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let (t, q, qdot) = &knots[k % knots.len()];
                 k += 1;
-                // A failed solve is a result too (the fallback is not built yet): time it.
+                // A tick that falls back is a tick too: time it.
                 black_box(su.step(*t, q, qdot).map(|cmd| cmd.u[0]).ok())
             })
         });

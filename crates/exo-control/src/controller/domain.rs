@@ -282,7 +282,7 @@ struct Assembly {
     b_eq: Vec<f64>,
     a_in: Vec<f64>,
     b_in: Vec<f64>,
-    /// The soft-equality QP's P (dense upper triangle, column by column) and q.
+    /// The soft-equality QP's P (dense upper triangle, row by row) and q.
     p_soft: Vec<f64>,
     q_soft: Vec<f64>,
 }
@@ -468,6 +468,7 @@ impl DomainController {
             q_soft: vec![0.0; NX],
         };
         asm.assemble(t0, q0, qdot0, None, None, false)?;
+        asm.fill_soft();
         let qp = Qp::new(&pattern, &asm.data(), &settings.qp)?;
         let soft = Qp::new(&soft_pattern, &asm.soft_data(), &settings.qp)?;
         Ok(DomainController { law, asm, qp, soft, pattern, command: DomainCommand::empty(), qddot: SVector::zeros() })
@@ -890,11 +891,10 @@ impl Assembly {
             self.b_in[row0 + 2 * k] = upper;
             self.b_in[row0 + 2 * k + 1] = lower;
         }
-        self.fill_soft();
         Ok(())
     }
 
-    /// The soft-equality QP's cost: P + w A_eq' A_eq (upper triangle, column-major as
+    /// The soft-equality QP's cost (filled only when the fallback needs it): P + w A_eq' A_eq (upper triangle, column-major as
     /// `with_p_dense` orders it) and q - w A_eq' b_eq.
     fn fill_soft(&mut self) {
         let (ny, w) = (self.ny, self.soft_weight);
