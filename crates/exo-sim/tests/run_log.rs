@@ -182,9 +182,8 @@ fn metadata_names_the_urdf_relative_to_the_root() {
     assert_eq!(metadata(&std::fs::read(&path).expect("read"))["urdf"], "exo_nominal.urdf");
 }
 
-/// The whole nominal run (~4.5 s) stays a reasonable file (`--ignored`: it simulates it all).
+/// The whole nominal run (4.5 s simulated, ~2 s to run) stays a reasonable file.
 #[test]
-#[ignore]
 fn nominal_run_log_size() {
     let run = simulate(&root(), &Scenario::default(), &RunSettings::default(), &mut |_| {}).expect("simulate");
     let path = temp_dir("nominal").join("run.mcap");
