@@ -4,7 +4,8 @@
 //!
 //! Criterion reports means over batches; a second pass times single calls over the knots
 //! (`EXO_SU_PASSES` passes, default 200) and prints the per-call median, p99 and max, which the
-//! budget is about (median <= 100 us, p99 <= 250 us). Figures: benches/README.md.
+//! budget is about (median <= 100 us, p99 <= 250 us), and the mean interior-point iterations a
+//! tick (less noisy than the times on a shared machine). Figures: benches/README.md.
 
 use criterion::{criterion_group, Criterion};
 use exo_control::controller::{DomainController, DomainSettings};
@@ -57,22 +58,28 @@ fn per_call(passes: usize) {
     for (name, mut su, knots) in controllers() {
         let mut times = Vec::with_capacity(passes * knots.len());
         let mut failed = 0usize;
+        let mut iterations = 0u64;
         for _ in 0..passes {
             for (t, q, qdot) in &knots {
                 let start = Instant::now();
-                let ok = su.step(*t, q, qdot).is_ok();
+                let result = su.step(*t, q, qdot);
                 times.push(start.elapsed().as_secs_f64() * 1e6);
-                failed += usize::from(!ok);
+                match result {
+                    Ok(cmd) => iterations += u64::from(cmd.iterations),
+                    Err(_) => failed += 1,
+                }
             }
         }
         times.sort_by(f64::total_cmp);
         let at = |p: f64| times[((times.len() - 1) as f64 * p).round() as usize];
         println!(
-            "su_tick/{name}: per call median {:.1} us, p99 {:.1} us, max {:.1} us over {} ticks ({failed} not solved)",
+            "su_tick/{name}: per call median {:.1} us, p99 {:.1} us, max {:.1} us over {} ticks ({failed} not \
+             solved), {:.2} IP iterations a tick",
             at(0.5),
             at(0.99),
             times[times.len() - 1],
-            times.len()
+            times.len(),
+            iterations as f64 / (times.len() - failed).max(1) as f64
         );
     }
 }

@@ -22,6 +22,8 @@ pub mod contact_rows;
 mod domain;
 mod elimination;
 mod error;
+mod objectives;
+mod reduction;
 mod supervisor;
 
 pub use domain::{
@@ -29,4 +31,5 @@ pub use domain::{
 };
 pub use elimination::{ContactElimination, NC_MAX, NV, NX};
 pub use error::ControlError;
+pub use objectives::{fit_outputs, Objectives};
 pub use supervisor::{Command, Controller, ControllerSettings, Phase, Sensors};

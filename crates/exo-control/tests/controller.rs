@@ -238,7 +238,8 @@ fn literature_outputs_plug_into_the_same_qp() {
             &DomainSettings::default(),
         )
         .expect("controller");
-        assert_eq!((dc.ny(), dc.pattern().m_eq()), (6, 6), "{set:?}");
+        // Six outputs: Clarabel solves over 15 - 6 variables, the equality rows eliminated.
+        assert_eq!((dc.ny(), dc.pattern().n(), dc.pattern().m_eq()), (6, 9, 0), "{set:?}");
         for k in &d.knots {
             let c = *dc.step(k.t, &k.q, &k.qdot).expect("step");
             assert!(c.u.iter().zip(TABLE8_TORQUE_MAX_NM).all(|(u, m)| u.is_finite() && u.abs() <= m), "{set:?}");

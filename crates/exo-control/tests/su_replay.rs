@@ -130,7 +130,7 @@ fn replay_with_the_bezier_tracking() {
 fn replay_with_the_knots_output_acceleration_reproduces_u_star() {
     let (model, motion) = load();
     let tight = DomainSettings {
-        qp: QpSettings { tol_gap_abs: 1e-9, tol_gap_rel: 1e-9, tol_feas: 1e-9, ..QpSettings::default() },
+        qp: QpSettings { tol_gap_abs: 1e-9, tol_gap_rel: 1e-9, tol_feas: 1e-9, ..DomainSettings::default().qp },
         ..DomainSettings::default()
     };
     report("exact/default-tol", &motion, true, &DomainSettings::default(), &model);
@@ -157,7 +157,8 @@ fn qp_sizes() {
             su.contact_rows().len(),
             p.nnz_p()
         );
-        assert_eq!(p.m_eq(), d.virtual_constraints.outputs.len());
+        // The equality rows (one an output) are eliminated: 15 - ny variables remain.
+        assert_eq!((p.n(), p.m_eq()), (15 - d.virtual_constraints.outputs.len(), 0));
     }
 }
 

@@ -170,12 +170,19 @@ impl ContactRows {
         }
     }
 
+    /// Drops every row (the baseline controller of Section VIII keeps no contact constraint).
+    pub fn clear(&mut self) {
+        self.m = 0;
+        self.zmp_start = 0;
+        self.polygon.n = 0;
+    }
+
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.m
     }
 
-    /// True when there are no rows (never, for a valid domain).
+    /// True when there are no rows (only after [`ContactRows::clear`]).
     pub fn is_empty(&self) -> bool {
         self.m == 0
     }

@@ -12,7 +12,9 @@
 //!            0 <= (R zeta)_x, (R zeta)_z <= m_user g,  |(R zeta)_y| <= zeta_lateral_max
 //! ```
 //!
-//! with Gamma(x) = G0 + Gx x and qddot(x) = a0 + Ax x from [`ContactElimination`].
+//! with Gamma(x) = G0 + Gx x and qddot(x) = a0 + Ax x from [`ContactElimination`]. Clarabel
+//! solves it with the equality rows eliminated (ny torques solved for; `reduction`), the cost
+//! multiplied by [`DomainSettings::cost_scale`].
 //!
 //! - SU: y = h0(q) - h_d(t) with the motion's virtual constraints and Bezier fit,
 //!   Y = d2h_d - Kd ydot - Kp y (eq. 17-19). u*, zeta* (torso axes, the knots' `zeta_torso`) are
@@ -49,6 +51,7 @@ use nalgebra::{SMatrix, SVector, Vector3};
 use super::contact_rows::{zmp, ContactRows, HalfPlanes, MAX_WRENCH_ROWS};
 use super::elimination::{ContactElimination, NC_MAX, NU, NV, NX};
 use super::error::{check_finite, ControlError};
+use super::reduction::Reduction;
 use crate::bezier::{BezierOutputs, Reanchor};
 use crate::motion::{Contact, Domain, Meta, ZmpPolygon};
 use crate::outputs::{
@@ -90,8 +93,29 @@ pub struct DomainSettings {
     /// Weight of |A_eq x - b_eq|^2 in the soft-equality fallback (default 1e4: 1 rad/s^2 of
     /// output-acceleration error weighs as 100 N m of torque change; > 0).
     pub soft_equality_weight: f64,
-    /// The QP solver's settings (default [`QpSettings::default`]).
+    /// The QP solver's settings (default [`QpSettings::default`] without Ruiz equilibration:
+    /// with [`DomainSettings::cost_scale`] the nominal motions take 4-5 interior-point
+    /// iterations a tick, against 14-18 with Clarabel's equilibration, which scales the cost
+    /// back down; benches/README.md). The soft-equality fallback is always equilibrated.
     pub qp: QpSettings,
+    /// The factor the QP's cost is multiplied by (default 1e3; > 0); the minimiser is the same.
+    /// It sets the balance of cost and rows in Clarabel's initial point (a least-squares solve
+    /// of the KKT system with unit scalings): the larger, the nearer the start is to the cost's
+    /// minimiser, the feedforward (u*, zeta*) the optimal motion made feasible. Nominal motions:
+    /// about 10 iterations a tick at 1, 6 at 1e2, 5 at 1e3, 4 from 1e4 on; but from 1e4 on the
+    /// crouch motion's closed loop ends 2-3 mN m outside a foot's torsion cone (the solution
+    /// meets its rows less tightly), hence 1e3. Clarabel's tolerances stay relative.
+    pub cost_scale: f64,
+    /// Keep the contact wrenches feasible: the friction, torsion and ZMP rows of eq. 34
+    /// (default true). False gives Section VIII's baseline QP I/O controller: the torque and
+    /// user-force error under the dynamics and the torque bounds only.
+    pub contact_constraints: bool,
+    /// Track the outputs in the least-squares sense (default false): the law's QP is the
+    /// soft-equality one, |A_eq x - b_eq|^2 weighted by `soft_equality_weight` in the cost
+    /// instead of the equality rows. For output sets with more rows than the contacts leave
+    /// degrees of freedom (the literature's six of eq. 36 in the 3-DoF sitting domain), which
+    /// no equality-constrained QP can hold; Section VIII's baseline uses it in every domain.
+    pub soft_outputs: bool,
 }
 
 impl Default for DomainSettings {
@@ -102,7 +126,10 @@ impl Default for DomainSettings {
             torque_max_nm: TABLE8_TORQUE_MAX_NM,
             zeta_lateral_max_n: 1.0,
             soft_equality_weight: 1e4,
-            qp: QpSettings::default(),
+            qp: QpSettings { equilibrate: false, ..QpSettings::default() },
+            cost_scale: 1e3,
+            contact_constraints: true,
+            soft_outputs: false,
         }
     }
 }
@@ -121,6 +148,9 @@ impl DomainSettings {
         }
         if !positive(self.soft_equality_weight) {
             return Err(ControlError::BadSetting { field: "soft_equality_weight" });
+        }
+        if !positive(self.cost_scale) {
+            return Err(ControlError::BadSetting { field: "cost_scale" });
         }
         Ok(())
     }
@@ -269,6 +299,7 @@ struct Assembly {
     weight: f64,
     lateral: f64,
     soft_weight: f64,
+    cost_scale: f64,
     ny: usize,
     /// Dense inequality rows: the wrench rows, then (SP) the joint rows.
     m_dense: usize,
@@ -285,6 +316,12 @@ struct Assembly {
     /// The soft-equality QP's P (dense upper triangle, row by row) and q.
     p_soft: Vec<f64>,
     q_soft: Vec<f64>,
+    /// The law's QP with its equality rows eliminated, as solved, and its values.
+    reduction: Reduction,
+    p_z: Vec<f64>,
+    q_z: Vec<f64>,
+    a_z: Vec<f64>,
+    b_z: Vec<f64>,
 }
 
 /// The QP I/O controller of one domain: built once ([`DomainController::su`] or
@@ -295,9 +332,9 @@ struct Assembly {
 pub struct DomainController {
     law: Law,
     asm: Assembly,
-    qp: Qp,
+    /// The law's QP over the reduced variables; None with [`DomainSettings::soft_outputs`].
+    qp: Option<Qp>,
     soft: Qp,
-    pattern: QpPattern,
     command: DomainCommand,
     qddot: SVector<f64, NV>,
 }
@@ -308,7 +345,7 @@ impl core::fmt::Debug for DomainController {
             .field("law", &self.law)
             .field("ny", &self.asm.ny)
             .field("nc", &self.asm.elim.nc())
-            .field("m_in", &self.pattern.m_in())
+            .field("m_in", &self.asm.reduction.pattern().m_in())
             .field("command", &self.command)
             .finish_non_exhaustive()
     }
@@ -430,7 +467,11 @@ impl DomainController {
         }
         let elim = ContactElimination::new(model, contacts)?;
         let f = &meta.friction;
-        let rows = ContactRows::new(&elim, f.mu_feet, f.mu_chair, f.gamma_feet_m, HalfPlanes::from_polygon(polygon)?)?;
+        let mut rows =
+            ContactRows::new(&elim, f.mu_feet, f.mu_chair, f.gamma_feet_m, HalfPlanes::from_polygon(polygon)?)?;
+        if !settings.contact_constraints {
+            rows.clear();
+        }
         let ny = match &reference {
             Reference::Bezier { outputs, .. } => outputs.ny(),
             Reference::SetPoint(_) => MAX_OUTPUTS,
@@ -438,7 +479,7 @@ impl DomainController {
         settings.gains.validate(ny)?;
         let m_dense = rows.len() + if law == Law::Sp { JOINT_ROWS } else { 0 };
         let m_in = m_dense + TORQUE_ROWS + ZETA_ROWS;
-        let pattern = pattern(ny, m_dense, false);
+        let full = pattern(ny, m_dense, false);
         let soft_pattern = pattern_soft(m_dense);
         let mut asm = Assembly {
             model: model.clone(),
@@ -454,24 +495,47 @@ impl DomainController {
             weight,
             lateral: settings.zeta_lateral_max_n,
             soft_weight: settings.soft_equality_weight,
+            cost_scale: settings.cost_scale,
             ny,
             m_dense,
             y_cmd: [0.0; MAX_OUTPUTS],
             law_reference: ([0.0; NU], [0.0; 3]),
             p: vec![0.0; NX],
             q: vec![0.0; NX],
-            a_eq: vec![0.0; pattern.nnz_a_eq()],
+            a_eq: vec![0.0; full.nnz_a_eq()],
             b_eq: vec![0.0; ny],
-            a_in: vec![0.0; pattern.nnz_a_in()],
+            a_in: vec![0.0; full.nnz_a_in()],
             b_in: vec![0.0; m_in],
             p_soft: vec![0.0; soft_pattern.nnz_p()],
             q_soft: vec![0.0; NX],
+            // Replaced below, once A_eq at the set-up state is known.
+            reduction: Reduction::placeholder(),
+            p_z: Vec::new(),
+            q_z: Vec::new(),
+            a_z: Vec::new(),
+            b_z: Vec::new(),
         };
         asm.assemble(t0, q0, qdot0, None, None, false)?;
         asm.fill_soft();
-        let qp = Qp::new(&pattern, &asm.data(), &settings.qp)?;
-        let soft = Qp::new(&soft_pattern, &asm.soft_data(), &settings.qp)?;
-        Ok(DomainController { law, asm, qp, soft, pattern, command: DomainCommand::empty(), qddot: SVector::zeros() })
+        let qp = if settings.soft_outputs {
+            None
+        } else {
+            let no_basis = ControlError::BadSetting { field: "outputs: no ny independent torque columns in A_eq" };
+            asm.reduction = Reduction::new(&full, &asm.a_eq, &asm.torque_max).ok_or(no_basis)?;
+            let reduced = asm.reduction.pattern();
+            asm.p_z = vec![0.0; reduced.nnz_p()];
+            asm.q_z = vec![0.0; reduced.n()];
+            asm.a_z = vec![0.0; reduced.nnz_a_in()];
+            asm.b_z = vec![0.0; reduced.m_in()];
+            if !asm.reduce() {
+                return Err(no_basis);
+            }
+            Some(Qp::new(asm.reduction.pattern(), &asm.reduced_data(), &settings.qp)?)
+        };
+        // The soft-equality QP is always equilibrated: its cost weighs the equality rows 1e4
+        // against the torques, a spread Clarabel's scaling has to even out (off the nominal path).
+        let soft = Qp::new(&soft_pattern, &asm.soft_data(), &QpSettings { equilibrate: true, ..settings.qp })?;
+        Ok(DomainController { law, asm, qp, soft, command: DomainCommand::empty(), qddot: SVector::zeros() })
     }
 
     /// One tick at time `t` (motion time, s) and state (q, qdot) (18 each, finite): assemble the
@@ -511,18 +575,22 @@ impl DomainController {
         let last = (self.command.u, self.command.zeta);
         self.asm.assemble(t, q, qdot, command, None, true)?;
         let mut iterations = 0;
-        let mut solved = self.solve_main(&mut iterations)?;
+        let soft_law = self.qp.is_none();
+        let mut solved = !soft_law && self.solve_main(&mut iterations)?;
         let mut fallback = Fallback::None;
-        if !solved {
+        if !solved && !soft_law {
             fallback = Fallback::LastOutput;
             self.asm.set_cost_reference(Some(last));
             solved = self.solve_main(&mut iterations)?;
         }
         if !solved {
-            fallback = Fallback::SoftEquality;
+            // With soft outputs this QP is the law itself, not a fallback.
+            if !soft_law {
+                fallback = Fallback::SoftEquality;
+            }
             self.asm.fill_soft();
             self.soft.update(&self.asm.soft_data())?;
-            if let Some(x) = solved_x(&mut self.soft, &mut iterations, &mut self.command.status)? {
+            if let Some(x) = solved_x(&mut self.soft, None, &mut iterations, &mut self.command.status)? {
                 self.finish(&x);
                 solved = true;
             }
@@ -541,8 +609,13 @@ impl DomainController {
 
     /// Solves the law's QP; on success writes the command (not its status fields but `status`).
     fn solve_main(&mut self, iterations: &mut u32) -> Result<bool, ControlError> {
-        self.qp.update(&self.asm.data())?;
-        match solved_x(&mut self.qp, iterations, &mut self.command.status)? {
+        if !self.asm.reduce() {
+            self.command.status = QpStatus::NumericalError;
+            return Ok(false);
+        }
+        let Some(qp) = self.qp.as_mut() else { return Ok(false) };
+        qp.update(&self.asm.reduced_data())?;
+        match solved_x(qp, Some(&self.asm.reduction), iterations, &mut self.command.status)? {
             Some(x) => {
                 self.finish(&x);
                 Ok(true)
@@ -660,9 +733,10 @@ impl DomainController {
         self.asm.feedforward(t)
     }
 
-    /// The QP's fixed pattern (its sizes and nonzeros).
+    /// The fixed pattern of the QP Clarabel solves: the law's with its equality rows
+    /// eliminated (over 15 - ny variables, no equality rows; see `reduction`).
     pub fn pattern(&self) -> &QpPattern {
-        &self.pattern
+        self.asm.reduction.pattern()
     }
 
     /// Number of outputs ny.
@@ -692,10 +766,12 @@ pub fn support_polygon(meta: &Meta, polygon: ZmpPolygon) -> &[[f64; 2]] {
     }
 }
 
-/// Solves `qp`: Some(x) when usable, None when not solved; a refused solve is an error. Adds the
-/// iterations and records the status.
+/// Solves `qp`: Some(x) when usable (expanded by `reduction` when it solves the reduced QP),
+/// None when not solved; a refused solve is an error. Adds the iterations and records the
+/// status.
 fn solved_x(
     qp: &mut Qp,
+    reduction: Option<&Reduction>,
     iterations: &mut u32,
     status: &mut QpStatus,
 ) -> Result<Option<SVector<f64, NX>>, ControlError> {
@@ -704,7 +780,10 @@ fn solved_x(
             *iterations += sol.iterations;
             *status = sol.status;
             let mut x = SVector::<f64, NX>::zeros();
-            x.as_mut_slice().copy_from_slice(sol.x);
+            match reduction {
+                Some(r) => r.expand(sol.x, &mut x),
+                None => x.as_mut_slice().copy_from_slice(sol.x),
+            }
             Ok(Some(x))
         }
         Err(QpError::NotSolved { status: s, iterations: n }) => {
@@ -716,9 +795,10 @@ fn solved_x(
     }
 }
 
-/// The pattern: P diagonal (dense upper triangle with `dense_p`); A_eq dense (ny x 15); A_in:
-/// `m_dense` dense rows (wrench rows, then the SP joint rows), then the torque bounds (one entry
-/// each), then the user-force rows (over zeta's 3 columns). Values row-major.
+/// The pattern over x: P diagonal (dense upper triangle with `dense_p`); A_eq dense (ny x 15);
+/// A_in: `m_dense` dense rows (wrench rows, then the SP joint rows), then the torque bounds (one
+/// entry each), then the user-force rows (over zeta's 3 columns). Values row-major. The law's
+/// QP is solved in its reduction ([`Reduction`]).
 fn pattern(ny: usize, m_dense: usize, dense_p: bool) -> QpPattern {
     let torque = (0..TORQUE_ROWS).map(move |r| (m_dense + r, r / 2));
     let zeta = (0..ZETA_ROWS).flat_map(move |r| (0..3).map(move |c| (m_dense + TORQUE_ROWS + r, NU + c)));
@@ -735,8 +815,20 @@ fn pattern_soft(m_dense: usize) -> QpPattern {
 }
 
 impl Assembly {
-    fn data(&self) -> QpData<'_> {
-        QpData { p: &self.p, q: &self.q, a_eq: &self.a_eq, b_eq: &self.b_eq, a_in: &self.a_in, b_in: &self.b_in }
+    fn reduced_data(&self) -> QpData<'_> {
+        QpData { p: &self.p_z, q: &self.q_z, a_eq: &[], b_eq: &[], a_in: &self.a_z, b_in: &self.b_z }
+    }
+
+    /// The reduced QP's values from the full ones; false when the basic block of A_eq is
+    /// singular at this state.
+    fn reduce(&mut self) -> bool {
+        let r = &mut self.reduction;
+        if !r.factor(&self.a_eq, &self.b_eq) {
+            return false;
+        }
+        r.cost(&self.p, &self.q, &mut self.p_z, &mut self.q_z);
+        r.rows(&self.a_in, &self.b_in, &mut self.a_z, &mut self.b_z);
+        true
     }
 
     fn soft_data(&self) -> QpData<'_> {
@@ -768,17 +860,18 @@ impl Assembly {
         (u, zeta)
     }
 
-    /// The cost 1/2 x' P x + q' x = 1/2 (|u - u_ref|^2 + alpha |zeta - zeta_ref|^2) + const with
-    /// the reference `reference` (the law's when `None`).
+    /// The cost 1/2 x' P x + q' x = k/2 (|u - u_ref|^2 + alpha |zeta - zeta_ref|^2) + const
+    /// (k the cost scale) with the reference `reference` (the law's when `None`).
     fn set_cost_reference(&mut self, reference: Option<([f64; NU], [f64; 3])>) {
         let (u_ref, zeta_ref) = reference.unwrap_or(self.law_reference);
+        let k = self.cost_scale;
         for (i, u) in u_ref.into_iter().enumerate() {
-            self.p[i] = 1.0;
-            self.q[i] = -u;
+            self.p[i] = k;
+            self.q[i] = -k * u;
         }
         for (i, z) in zeta_ref.into_iter().enumerate() {
-            self.p[NU + i] = self.alpha;
-            self.q[NU + i] = -self.alpha * z;
+            self.p[NU + i] = k * self.alpha;
+            self.q[NU + i] = -k * self.alpha * z;
         }
     }
 
@@ -894,10 +987,11 @@ impl Assembly {
         Ok(())
     }
 
-    /// The soft-equality QP's cost (filled only when the fallback needs it): P + w A_eq' A_eq (upper triangle, column-major as
-    /// `with_p_dense` orders it) and q - w A_eq' b_eq.
+    /// The soft-equality QP's cost (filled only when the fallback needs it): P + k w A_eq' A_eq
+    /// (k the cost scale; upper triangle, row by row as `with_p_dense` orders it) and
+    /// q - k w A_eq' b_eq.
     fn fill_soft(&mut self) {
-        let (ny, w) = (self.ny, self.soft_weight);
+        let (ny, w) = (self.ny, self.cost_scale * self.soft_weight);
         let mut k = 0;
         for r in 0..NX {
             for c in r..NX {

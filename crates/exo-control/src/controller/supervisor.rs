@@ -38,8 +38,9 @@ use super::contact_rows::HalfPlanes;
 use super::domain::{DomainCommand, DomainController, DomainSettings, Fallback, SpSettings};
 use super::elimination::{NC_MAX, NU, NV};
 use super::error::ControlError;
+use super::objectives::{fit_outputs, Objectives};
 use crate::bezier::Reanchor;
-use crate::motion::{Guard, Motion, ZmpPolygon};
+use crate::motion::{Domain, Guard, Motion, ZmpPolygon};
 use crate::outputs::MAX_OUTPUTS;
 use crate::qp::QpStatus;
 
@@ -108,6 +109,10 @@ pub struct ControllerSettings {
     pub stop_phase: f64,
     /// How a domain's Bezier is re-anchored at its start.
     pub reanchor: Reanchor,
+    /// The outputs the SU stages track (default: the motion's virtual constraints). With the
+    /// literature's (eq. 36) their Bezier is fitted to the motion's knots ([`fit_outputs`]); SP
+    /// keeps its set point.
+    pub objectives: Objectives,
 }
 
 impl Default for ControllerSettings {
@@ -118,6 +123,7 @@ impl Default for ControllerSettings {
             chair_share_max: 0.25,
             stop_phase: 0.95,
             reanchor: Reanchor::default(),
+            objectives: Objectives::default(),
         }
     }
 }
@@ -211,6 +217,13 @@ impl Controller {
         let last = motion.domains.last().ok_or(ControlError::NoKnots)?;
         let target = last.knots.last().ok_or(ControlError::NoKnots)?;
         let ds = &settings.domain;
+        let su = |d: &Domain, polygon: Option<ZmpPolygon>| match settings.objectives.literature_set() {
+            None => DomainController::su(model, d, &motion.meta, polygon, ds),
+            Some(set) => {
+                let bezier = fit_outputs(model, d, &set)?;
+                DomainController::su_with_outputs(model, d, &motion.meta, polygon, set, bezier, ds)
+            }
+        };
         let mut stages = Vec::new();
         for (i, d) in motion.domains.iter().enumerate() {
             let is_last = i + 1 == motion.domains.len();
@@ -218,14 +231,14 @@ impl Controller {
                 Guard::ChairFzZero => stages.push(Stage {
                     phase: Phase::Sitting,
                     domain: i,
-                    ctrl: DomainController::su(model, d, &motion.meta, None, ds)?,
+                    ctrl: su(d, None)?,
                     exit: Exit::ChairUnloaded,
                     continues: false,
                 }),
                 Guard::ZmpInFeetPolygon => stages.push(Stage {
                     phase: Phase::Stand1,
                     domain: i,
-                    ctrl: DomainController::su(model, d, &motion.meta, None, ds)?,
+                    ctrl: su(d, None)?,
                     exit: Exit::ZmpInFeet,
                     continues: false,
                 }),
@@ -240,7 +253,7 @@ impl Controller {
                         stages.push(Stage {
                             phase: Phase::Stand1,
                             domain: i,
-                            ctrl: DomainController::su(model, d, &motion.meta, Some(ZmpPolygon::SpBothOpt), ds)?,
+                            ctrl: su(d, Some(ZmpPolygon::SpBothOpt))?,
                             exit: Exit::ZmpInFeet,
                             continues: false,
                         });
@@ -248,7 +261,7 @@ impl Controller {
                     stages.push(Stage {
                         phase: Phase::Stand2,
                         domain: i,
-                        ctrl: DomainController::su(model, d, &motion.meta, Some(ZmpPolygon::SpFeetOpt), ds)?,
+                        ctrl: su(d, Some(ZmpPolygon::SpFeetOpt))?,
                         exit: Exit::Phase,
                         continues: split,
                     });
@@ -258,7 +271,9 @@ impl Controller {
         if stages.last().map(|s| s.exit) != Some(Exit::Phase) {
             return Err(ControlError::Contacts { problem: "the motion's last domain must have guard `end`" });
         }
-        let sp = DomainController::sp(model, &motion.meta, &target.q, ds, &settings.sp)?;
+        // SP is ours in every configuration: a baseline changes the transient stages only.
+        let sp_settings = DomainSettings { contact_constraints: true, soft_outputs: false, ..*ds };
+        let sp = DomainController::sp(model, &motion.meta, &target.q, &sp_settings, &settings.sp)?;
         let feet = HalfPlanes::from_polygon(motion.meta.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
         let mut joint_limits = [(0.0, 0.0); NU];
         for (j, l) in joint_limits.iter_mut().enumerate() {

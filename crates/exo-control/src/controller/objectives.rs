@@ -1,0 +1,85 @@
+//! Which outputs the SU stages track: the motion file's virtual constraints (ours, Section
+//! IV-C) or the literature's objectives of eq. 36, whose desired evolution is fitted here.
+
+use exo_dynamics::{Data, Model};
+use nalgebra::{DMatrix, DVector};
+
+use super::error::ControlError;
+use crate::bezier::BezierOutputs;
+use crate::motion::Domain;
+use crate::outputs::{OutputError, OutputSet, OutputTerms};
+
+/// The objectives of the SU stages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Objectives {
+    /// The motion file's virtual constraints and their Bezier fits (ours).
+    #[default]
+    Motion,
+    /// y_lit1 of eq. 36: CoM x, CoM y, yaw, CoM z, half knee difference, mean sagittal ankle.
+    Literature1,
+    /// y_lit2 of eq. 36: pitch, roll, yaw, mean knee, half knee difference, mean sagittal ankle.
+    Literature2,
+}
+
+impl Objectives {
+    /// The output set of a literature choice (None: the motion's own).
+    pub fn literature_set(self) -> Option<OutputSet> {
+        match self {
+            Objectives::Motion => None,
+            Objectives::Literature1 => Some(OutputSet::Literature1),
+            Objectives::Literature2 => Some(OutputSet::Literature2),
+        }
+    }
+}
+
+/// The desired evolution of `set` over `domain`: the least-squares Bezier, of the degree of
+/// the domain's own fit, through the outputs of the optimal motion at the domain's knots (the
+/// way the motion's own outputs were fitted before the Bezier stage). Allocates: construction
+/// only.
+pub fn fit_outputs(model: &Model, domain: &Domain, set: &OutputSet) -> Result<BezierOutputs, ControlError> {
+    let own = BezierOutputs::from_domain(domain)?;
+    let (t0, duration, degree) = (own.t_start(), own.duration(), own.degree());
+    let n = domain.knots.len();
+    if n < degree + 1 {
+        return Err(ControlError::NoKnots);
+    }
+    let mut data = Data::new(model);
+    let mut terms = OutputTerms::new();
+    let ny = set.ny();
+    let mut basis = DMatrix::zeros(n, degree + 1);
+    let mut values = DMatrix::zeros(n, ny);
+    for (i, k) in domain.knots.iter().enumerate() {
+        let s = ((k.t - t0) / duration).clamp(0.0, 1.0);
+        for j in 0..=degree {
+            basis[(i, j)] = binomial(degree, j) * s.powi(j as i32) * (1.0 - s).powi((degree - j) as i32);
+        }
+        set.evaluate(model, &mut data, &k.q, &k.qdot, &mut terms)?;
+        for (r, h) in terms.h().iter().enumerate() {
+            values[(i, r)] = *h;
+        }
+    }
+    let svd = basis.svd(true, true);
+    let mut rows = Vec::with_capacity(ny);
+    for r in 0..ny {
+        let column: DVector<f64> = values.column(r).into_owned();
+        let c = svd
+            .solve(&column, 1e-12)
+            .map_err(|_| ControlError::Outputs(OutputError::NonFinite { arg: "literature fit", index: r }))?;
+        rows.push(c.iter().copied().collect::<Vec<f64>>());
+    }
+    Ok(BezierOutputs::new(&rows, t0, duration)?)
+}
+
+fn binomial(n: usize, k: usize) -> f64 {
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::binomial;
+
+    #[test]
+    fn binomials() {
+        assert_eq!([binomial(5, 0), binomial(5, 2), binomial(7, 3), binomial(7, 7)], [1.0, 10.0, 35.0, 1.0]);
+    }
+}

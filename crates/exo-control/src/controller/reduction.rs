@@ -1,0 +1,272 @@
+//! The SU/SP QP with its equality rows eliminated, as Clarabel solves it.
+//!
+//! The output rows A_eq x = b_eq (ny of them, dense over x) are solved for ny basic torques
+//! x_B, chosen once at construction: with x = [x_F; x_B] (the free variables z = x_F, zeta
+//! among them),
+//!
+//! ```text
+//! x_B = c - M z,   M = B^-1 A_F,   c = B^-1 b_eq,   B = A_eq[:, basic] (ny x ny)
+//! cost:  P_z = P_F + M' P_B M (dense),  q_z = q_F - M' (P_B c + q_B)
+//! rows:  (A[:, F] - A[:, B] M) z <= b - A[:, B] c
+//! ```
+//!
+//! Why: every wrench row is already dense over x, so the KKT factor's x block is dense
+//! either way; the reduction takes ny variables out of every dense row and the ny equality
+//! rows out of the interior-point method, at the price of 2 ny bound rows made dense (those of
+//! the basic torques). The factorisation work falls with the square of the variable count
+//! (benches/README.md, "The SU controller's tick"). Rows that touch no basic column keep their
+//! sparsity. Allocation-free after [`Reduction::new`].
+
+use nalgebra::{SMatrix, SVector, LU};
+
+use super::elimination::{NU, NX};
+use crate::outputs::MAX_OUTPUTS;
+use crate::qp::QpPattern;
+
+/// Smallest |pivot| of B relative to its largest entry for which the reduction is used; below
+/// it B counts as singular and the tick goes to the fallbacks.
+const PIVOT_RATIO_MIN: f64 = 1e-10;
+
+/// The map from the full QP over x (15) to the reduced one over z (15 - ny), and back.
+#[derive(Debug, Clone)]
+pub(crate) struct Reduction {
+    ny: usize,
+    nf: usize,
+    /// Basic columns of x (ny entries, torques).
+    basic: [usize; MAX_OUTPUTS],
+    /// Free columns of x (nf entries, increasing; zeta's last).
+    free: [usize; NX],
+    /// Per row of the full A_in: whether it touches a basic column (then dense over z).
+    row_dense: Vec<bool>,
+    /// The full A_in, dense row-major (m_in x 15), scattered from the caller's pattern order.
+    a_full: Vec<f64>,
+    /// The full A_in's entries, in the caller's pattern order.
+    entries: Vec<(usize, usize)>,
+    /// Per reduced A_in value of a sparse row, its column of x (unused for dense rows).
+    source: Vec<usize>,
+    m: SMatrix<f64, MAX_OUTPUTS, NX>,
+    c: SVector<f64, MAX_OUTPUTS>,
+    pattern: QpPattern,
+}
+
+impl Reduction {
+    /// The reduction of a QP with pattern `full` (P diagonal, A_eq dense ny x 15), its basic
+    /// columns picked among the torques by complete pivoting on `a_eq` (row-major ny x 15, the
+    /// set-up state's) with column j scaled by `torque_max[j]` (an output's acceleration per
+    /// unit of a torque's range). `None` when `a_eq` has no ny independent torque columns.
+    pub(crate) fn new(full: &QpPattern, a_eq: &[f64], torque_max: &[f64; NU]) -> Option<Reduction> {
+        let ny = full.m_eq();
+        let mut work = [[0.0; NU]; MAX_OUTPUTS];
+        for (r, row) in work.iter_mut().enumerate().take(ny) {
+            for (c, w) in row.iter_mut().enumerate() {
+                *w = a_eq[r * NX + c] * torque_max[c];
+            }
+        }
+        let mut basic = [usize::MAX; MAX_OUTPUTS];
+        let mut used_rows = [false; MAX_OUTPUTS];
+        let mut used_cols = [false; NU];
+        let first_max = work.iter().take(ny).flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        for _ in 0..ny {
+            let mut best = (0.0, 0, 0);
+            for (r, row) in work.iter().enumerate().take(ny) {
+                for (c, v) in row.iter().enumerate() {
+                    if !used_rows[r] && !used_cols[c] && v.abs() > best.0 {
+                        best = (v.abs(), r, c);
+                    }
+                }
+            }
+            let (pivot, pr, pc) = best;
+            if pivot <= PIVOT_RATIO_MIN * first_max {
+                return None;
+            }
+            used_rows[pr] = true;
+            used_cols[pc] = true;
+            basic[pr] = pc;
+            let prow = work[pr];
+            for (r, row) in work.iter_mut().enumerate().take(ny) {
+                if !used_rows[r] {
+                    let f = row[pc] / prow[pc];
+                    row.iter_mut().zip(prow).for_each(|(v, p)| *v -= f * p);
+                }
+            }
+        }
+        basic[..ny].sort_unstable();
+        let mut free = [0; NX];
+        let mut z_of = [usize::MAX; NX];
+        let mut nf = 0;
+        for (col, z) in z_of.iter_mut().enumerate() {
+            if !basic[..ny].contains(&col) {
+                free[nf] = col;
+                *z = nf;
+                nf += 1;
+            }
+        }
+        let m_in = full.m_in();
+        let mut row_dense = vec![false; m_in];
+        for &(r, c) in &full.a_in {
+            if z_of[c] == usize::MAX {
+                row_dense[r] = true;
+            }
+        }
+        // Reduced A_in: row by row, a dense row over z or the row's own entries mapped to z.
+        let mut rows: Vec<Vec<usize>> = vec![Vec::new(); m_in];
+        for &(r, c) in &full.a_in {
+            if !row_dense[r] {
+                rows[r].push(z_of[c]);
+            }
+        }
+        let mut a_in = Vec::new();
+        let mut source = Vec::new();
+        for (r, cols) in rows.iter_mut().enumerate() {
+            if row_dense[r] {
+                a_in.extend((0..nf).map(|k| (r, k)));
+                source.extend((0..nf).map(|k| free[k]));
+            } else {
+                cols.sort_unstable();
+                a_in.extend(cols.iter().map(|&k| (r, k)));
+                source.extend(cols.iter().map(|&k| free[k]));
+            }
+        }
+        let pattern = QpPattern::new(nf, 0, m_in).with_p_dense().with_a_in(a_in);
+        Some(Reduction {
+            ny,
+            nf,
+            basic,
+            free,
+            row_dense,
+            a_full: vec![0.0; m_in * NX],
+            entries: full.a_in.clone(),
+            source,
+            m: SMatrix::zeros(),
+            c: SVector::zeros(),
+            pattern,
+        })
+    }
+
+    /// An empty reduction (no variables), for a struct filled before [`Reduction::new`] can run.
+    pub(crate) fn placeholder() -> Reduction {
+        Reduction {
+            ny: 0,
+            nf: 0,
+            basic: [0; MAX_OUTPUTS],
+            free: [0; NX],
+            row_dense: Vec::new(),
+            a_full: Vec::new(),
+            entries: Vec::new(),
+            source: Vec::new(),
+            m: SMatrix::zeros(),
+            c: SVector::zeros(),
+            pattern: QpPattern::new(0, 0, 0),
+        }
+    }
+
+    /// The reduced QP's pattern: nf variables, no equality rows, the full QP's inequality rows.
+    pub(crate) fn pattern(&self) -> &QpPattern {
+        &self.pattern
+    }
+
+    /// M and c of this tick from the full `a_eq` (row-major ny x 15) and `b_eq`; false when B is
+    /// numerically singular (nothing else is usable then).
+    pub(crate) fn factor(&mut self, a_eq: &[f64], b_eq: &[f64]) -> bool {
+        let ny = self.ny;
+        // B padded with the identity to 6 x 6, the right-hand side [A_F, b_eq] padded with zeros.
+        let mut b = SMatrix::<f64, MAX_OUTPUTS, MAX_OUTPUTS>::identity();
+        let mut rhs = SMatrix::<f64, MAX_OUTPUTS, { NX + 1 }>::zeros();
+        let mut scale = 0.0f64;
+        for r in 0..ny {
+            for (k, &col) in self.basic[..ny].iter().enumerate() {
+                b[(r, k)] = a_eq[r * NX + col];
+                scale = scale.max(b[(r, k)].abs());
+            }
+            for (k, &col) in self.free[..self.nf].iter().enumerate() {
+                rhs[(r, k)] = a_eq[r * NX + col];
+            }
+            rhs[(r, NX)] = b_eq[r];
+        }
+        let lu = LU::new(b);
+        let u = lu.u();
+        if !(0..ny).all(|i| u[(i, i)].abs() > PIVOT_RATIO_MIN * scale) {
+            return false;
+        }
+        let Some(sol) = lu.solve(&rhs) else { return false };
+        for r in 0..ny {
+            for k in 0..self.nf {
+                self.m[(r, k)] = sol[(r, k)];
+            }
+            self.c[r] = sol[(r, NX)];
+        }
+        self.m.iter().chain(self.c.iter()).all(|v| v.is_finite())
+    }
+
+    /// The reduced cost of the full diagonal `p` and `q` (after [`Reduction::factor`]): P_z
+    /// (upper triangle row by row, as `with_p_dense` orders it) into `p_z`, q_z into `q_z`.
+    pub(crate) fn cost(&self, p: &[f64], q: &[f64], p_z: &mut [f64], q_z: &mut [f64]) {
+        let (ny, nf) = (self.ny, self.nf);
+        let mut k = 0;
+        for i in 0..nf {
+            for j in i..nf {
+                let mut v = if i == j { p[self.free[i]] } else { 0.0 };
+                for (e, &col) in self.basic[..ny].iter().enumerate() {
+                    v += self.m[(e, i)] * p[col] * self.m[(e, j)];
+                }
+                p_z[k] = v;
+                k += 1;
+            }
+        }
+        for (i, qz) in q_z.iter_mut().enumerate().take(nf) {
+            let mut v = q[self.free[i]];
+            for (e, &col) in self.basic[..ny].iter().enumerate() {
+                v -= self.m[(e, i)] * (p[col] * self.c[e] + q[col]);
+            }
+            *qz = v;
+        }
+    }
+
+    /// The reduced rows of the full `a_in` (the full pattern's order) and `b_in` (after
+    /// [`Reduction::factor`]) into `a_z` (the reduced pattern's order) and `b_z`.
+    pub(crate) fn rows(&mut self, a_in: &[f64], b_in: &[f64], a_z: &mut [f64], b_z: &mut [f64]) {
+        let (ny, nf) = (self.ny, self.nf);
+        for (&(r, c), &v) in self.entries.iter().zip(a_in) {
+            self.a_full[r * NX + c] = v;
+        }
+        let mut k = 0;
+        for (r, &dense) in self.row_dense.iter().enumerate() {
+            let row = &self.a_full[r * NX..(r + 1) * NX];
+            if dense {
+                let mut b = b_in[r];
+                for (e, &col) in self.basic[..ny].iter().enumerate() {
+                    b -= row[col] * self.c[e];
+                }
+                b_z[r] = b;
+                for j in 0..nf {
+                    let mut v = row[self.free[j]];
+                    for (e, &col) in self.basic[..ny].iter().enumerate() {
+                        v -= row[col] * self.m[(e, j)];
+                    }
+                    a_z[k + j] = v;
+                }
+                k += nf;
+            } else {
+                b_z[r] = b_in[r];
+                while k < self.source.len() && self.pattern.a_in[k].0 == r {
+                    a_z[k] = row[self.source[k]];
+                    k += 1;
+                }
+            }
+        }
+    }
+
+    /// x of a reduced solution z: x_F = z, x_B = c - M z.
+    pub(crate) fn expand(&self, z: &[f64], x: &mut SVector<f64, NX>) {
+        for (k, &col) in self.free[..self.nf].iter().enumerate() {
+            x[col] = z[k];
+        }
+        for (e, &col) in self.basic[..self.ny].iter().enumerate() {
+            let mut v = self.c[e];
+            for (k, zk) in z.iter().enumerate().take(self.nf) {
+                v -= self.m[(e, k)] * zk;
+            }
+            x[col] = v;
+        }
+    }
+}
