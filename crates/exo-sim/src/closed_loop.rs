@@ -106,6 +106,10 @@ pub struct Run {
     pub wall_s: f64,
     /// Simulated time, s.
     pub sim_s: f64,
+    /// Why the run stopped before its duration: the plant's dynamics failed mid-run (a state
+    /// that diverged, e.g. a singular mass matrix after a collapse). The run up to there is
+    /// kept and judged; `None`: it ran to the end.
+    pub stopped: Option<String>,
 }
 
 /// Why a run could not be made.
@@ -178,20 +182,80 @@ pub fn simulate(
     };
     plant.set_state(&q0, &[0.0; 18], 0.0)?;
     plant.set_contacts(ContactSet::Sitting)?;
-    let mut ctrl = Controller::new(&controller_model, &motion, &settings.controller)?;
+    let ctrl = Controller::new(&controller_model, &motion, &settings.controller)?;
 
     let duration = scenario.duration.unwrap_or(motion.duration() + SETTLE_S);
     let dt = plant_settings.dt;
     let ticks = (duration / dt).round().max(1.0) as usize;
-    let factors = scenario.torque_deficiency.map_or([1.0; 12], |d| d.factors());
-    let spasticity = scenario.spasticity.map_or([0.0; 12], |s| s.joint_torque());
-    let scale = scenario.user_force.scale();
-    let mut geometry = Geometry::new(&plant_model)?;
-    let mut samples = Vec::with_capacity(ticks);
-    let mut lift_off = None;
-    let mut max_drift: f64 = 0.0;
+    let perturbation = Perturbation {
+        factors: scenario.torque_deficiency.map_or([1.0; 12], |d| d.factors()),
+        spasticity: scenario.spasticity.map_or([0.0; 12], |s| s.joint_torque()),
+        scale: scenario.user_force.scale(),
+    };
+    let mut lp = Loop {
+        geometry: Geometry::new(&plant_model)?,
+        plant,
+        ctrl,
+        plant_model: &plant_model,
+        perturbation,
+        samples: Vec::with_capacity(ticks),
+        lift_off: None,
+        max_drift: 0.0,
+    };
     let start = Instant::now();
+    let mut stopped = None;
     for k in 0..ticks {
+        let t = lp.plant.t();
+        if let Err(e) = lp.tick() {
+            stopped = Some(format!("at t = {t:.3} s: {e}"));
+            break;
+        }
+        if k % 100 == 0 {
+            progress(k as f64 / ticks as f64);
+        }
+    }
+    progress(1.0);
+    let wall_s = start.elapsed().as_secs_f64();
+    Ok(Run {
+        scenario: scenario.clone(),
+        motion,
+        plant_urdf,
+        chair_height,
+        sim_s: lp.samples.len() as f64 * dt,
+        violations: *lp.plant.violations(),
+        samples: lp.samples,
+        lift_off: lp.lift_off,
+        max_drift_m: lp.max_drift,
+        wall_s,
+        stopped,
+    })
+}
+
+/// What the plant gets besides the controller's command (closed-loop step 3 of the module docs).
+#[derive(Debug, Clone, Copy)]
+struct Perturbation {
+    factors: [f64; 12],
+    spasticity: [f64; 12],
+    scale: f64,
+}
+
+/// The loop's state across ticks.
+struct Loop<'a> {
+    plant: Plant,
+    ctrl: Controller,
+    geometry: Geometry,
+    plant_model: &'a Model,
+    perturbation: Perturbation,
+    samples: Vec<Sample>,
+    lift_off: Option<f64>,
+    max_drift: f64,
+}
+
+impl Loop<'_> {
+    /// One tick: sensors, controller, perturbations, plant step; its sample appended.
+    fn tick(&mut self) -> Result<(), SimError> {
+        let Loop { plant, ctrl, geometry, plant_model, perturbation, samples, lift_off, max_drift } = self;
+        let Perturbation { factors, spasticity, scale } = *perturbation;
         let t = plant.t();
         let s = plant.sensors()?;
         let mut sensors =
@@ -211,9 +275,9 @@ pub fn simulate(
         }
         let report = plant.step(&Inputs::new(&u_applied, &zeta_applied).with_joint_torque(&spasticity))?;
         if let Some(l) = report.lift_off {
-            lift_off = Some(l.time);
+            *lift_off = Some(l.time);
         }
-        max_drift = max_drift.max(plant.constraint_drift()?.position_m);
+        *max_drift = max_drift.max(plant.constraint_drift()?.position_m);
         let eval = plant.last_evaluation().copied().ok_or(PlantError::Argument {
             arg: "state",
             value: f64::NAN,
@@ -244,26 +308,10 @@ pub fn simulate(
         };
         sample.q.copy_from_slice(plant.q());
         sample.qdot.copy_from_slice(plant.v());
-        geometry.fill(&plant_model, &mut sample)?;
+        geometry.fill(plant_model, &mut sample)?;
         samples.push(sample);
-        if k % 100 == 0 {
-            progress(k as f64 / ticks as f64);
-        }
+        Ok(())
     }
-    progress(1.0);
-    let wall_s = start.elapsed().as_secs_f64();
-    Ok(Run {
-        scenario: scenario.clone(),
-        motion,
-        plant_urdf,
-        chair_height,
-        samples,
-        lift_off,
-        violations: *plant.violations(),
-        max_drift_m: max_drift,
-        wall_s,
-        sim_s: ticks as f64 * dt,
-    })
 }
 
 /// The frames a sample's ZMP and CoM need.

@@ -5,7 +5,10 @@
 //! sitting point is at the new height, the torso pitch is the motion's; among the poses that
 //! meet these 14 conditions, the one closest to the first knot (Euclidean in q). Solved by
 //! Gauss-Newton steps on the conditions, each followed by the projection of (q0 - q) onto their
-//! null space (the minimum-norm correction), to 1e-12.
+//! null space (the minimum-norm correction); once that projection no longer moves q (or after
+//! half the iterations), plain Gauss-Newton steps take the conditions to 1e-12. (With the legs
+//! near full extension, on the highest chairs, the combined steps alone stall near 1e-9: their
+//! null-space part re-adds a second-order residual every step.)
 
 use exo_dynamics::{frame_jacobian, frame_placement, Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -44,7 +47,8 @@ pub fn seated_pose(model: &Model, q0: &[f64], height: f64) -> Result<Vec<f64>, I
     let mut q = DVector::from_column_slice(q0);
     let target = DVector::from_column_slice(q0);
     let mut residual = f64::INFINITY;
-    for _ in 0..MAX_ITERATIONS {
+    let mut polish = false;
+    for it in 0..MAX_ITERATIONS {
         let mut c = DVector::zeros(14);
         let mut j = DMatrix::zeros(14, nv);
         for (k, (frame, anchor)) in [(r, &feet[0]), (l, &feet[1])].into_iter().enumerate() {
@@ -68,8 +72,12 @@ pub fn seated_pose(model: &Model, q0: &[f64], height: f64) -> Result<Vec<f64>, I
             return Ok(q.as_slice().to_vec());
         }
         let pinv = j.clone().pseudo_inverse(1e-10).map_err(|_| InitialError::NoPose { height, residual })?;
-        let null = DMatrix::identity(nv, nv) - &pinv * &j;
-        q += -&pinv * &c + null * (&target - &q);
+        q -= &pinv * &c;
+        if !polish {
+            let toward = (DMatrix::identity(nv, nv) - &pinv * &j) * (&target - &q);
+            polish = toward.amax() < 1e-10 || it >= MAX_ITERATIONS / 2;
+            q += toward;
+        }
     }
     Err(InitialError::NoPose { height, residual })
 }

@@ -8,6 +8,8 @@
 //! - [`closed_loop`]: the plant under the controller at 1 kHz;
 //! - [`metrics`]: Section VII-A's metrics and the success rule (`summary.json`);
 //! - [`outputs`]: the run's files (`summary.json`, `report.md`, plots, `run.mcap`);
+//! - [`robustness`]: the robustness study of Sections VI-C, VII and VIII (`exo-sim robustness`);
+//! - [`stability`]: Section VI-C's linearisation of the closed loop under SP;
 //! - [`model_summary`]: `exo-sim model`.
 #![warn(missing_docs)]
 
@@ -17,4 +19,6 @@ pub mod metrics;
 pub mod model_summary;
 pub mod outputs;
 pub mod plant;
+pub mod robustness;
 pub mod scenario;
+pub mod stability;

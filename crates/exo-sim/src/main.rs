@@ -25,6 +25,25 @@ enum Command {
     /// Stand the exo-system up from the chair under the controller (closed loop) and write
     /// summary.json, report.md, plots and run.mcap.
     Stand(StandArgs),
+    /// The robustness study of the paper (Sections VI-C, VII, VIII) for both motions: write
+    /// robustness.json, REPORT.md and plots.
+    Robustness(RobustnessArgs),
+}
+
+#[derive(clap::Args)]
+struct RobustnessArgs {
+    /// Only this motion (default: both).
+    #[arg(long, value_parser = MotionChoice::parse)]
+    motion: Option<MotionChoice>,
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// A few cases per table instead of all of them.
+    #[arg(long)]
+    reduced: bool,
+    /// Output directory.
+    #[arg(long, default_value = "out/robustness")]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -72,6 +91,7 @@ fn main() -> ExitCode {
                 .map_err(|e| e.to_string())
         }
         Command::Stand(args) => stand(args),
+        Command::Robustness(args) => robustness(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
@@ -120,6 +140,46 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     println!("{}", exo_sim::outputs::verdict(&summary));
     Ok(summary.success)
+}
+
+/// Runs the robustness study; Ok(true): it ran (its cases' verdicts are results, not errors).
+fn robustness(args: RobustnessArgs) -> Result<bool, String> {
+    use exo_sim::robustness::{self, cases::Selection, StudyOptions};
+    let root = repo_root();
+    let mut options = StudyOptions {
+        selection: if args.reduced { Selection::Reduced } else { Selection::Full },
+        jobs: args.jobs,
+        ..StudyOptions::default()
+    };
+    if let Some(m) = args.motion {
+        options.motions = vec![m];
+    }
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
+    bar.set_message("robustness");
+    let study = robustness::run(&root, &options, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let files = study.write(&args.out, &root).map_err(|e| e.to_string())?;
+    println!(
+        "{} cases ({} runs) on {} threads in {:.1} s",
+        study.runs.len(),
+        study.simulated,
+        study.threads,
+        study.wall_s
+    );
+    for c in robustness::analysis::conclusions(&study) {
+        println!("{:>15}: {:?}: {}", c.key, c.verdict, c.evidence);
+    }
+    println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    Ok(true)
 }
 
 /// The repository: the working directory when it holds `assets/urdf`, else the one this binary

@@ -19,12 +19,16 @@ use crate::plant::ContactSet;
 
 /// The nominal user's comfort band of the torso pitch acceleration, deg/s^2 (Section V-1).
 pub const PITCH_ACC_BAND_DEG_S2: [f64; 2] = [-660.0, 494.0];
-/// Feet friction and torsion: any excess above this (numerical zero) fails (the paper: "even
-/// small violations of the feet friction constraints" fail), N or N m.
-pub const FEET_TOLERANCE: f64 = 1e-3;
+/// Feet friction and torsion excess that still passes, N or N m. The paper fails "even small
+/// violations of the feet friction constraints", and its verdicts place the line: it passes
+/// chair-to-stand's right-knee spasticity with 0.16 N at the left foot and fails 13.5 N (User
+/// 1), 14.5 N (knee deficiency) and 55 N (left-knee spasticity) (Section VII-B, E, F).
+pub const FEET_TOLERANCE: f64 = 1.0;
 /// Chair friction excess that still passes, N: the paper passes "fairly small" chair
-/// violations (they can be met by the user's arms or a higher-friction seat) and fails 42 N.
-pub const CHAIR_FRICTION_TOLERANCE_N: f64 = 5.0;
+/// violations (the user's arms or a higher-friction seat absorb them): 28.7 N (chair-to-stand,
+/// right-knee spasticity) and 20.7 N (the crouch, right knee), and fails 42.2 N (the crouch,
+/// every right motor deficient) and 52.5 N (User 1) (Section VII-B, E, F).
+pub const CHAIR_FRICTION_TOLERANCE_N: f64 = 30.0;
 /// Joint-limit excess (Table 7) that still passes, deg.
 pub const JOINT_TOLERANCE_DEG: f64 = 0.1;
 /// ZMP excess outside the support polygon that still passes, m.
@@ -46,7 +50,8 @@ pub struct Axes {
 }
 
 impl Axes {
-    fn max(&self) -> f64 {
+    /// The larger of the two axes.
+    pub fn max(&self) -> f64 {
         self.x.max(self.y)
     }
     fn merge(&mut self, o: &Axes) {
@@ -177,6 +182,9 @@ pub struct Summary {
     pub final_com_height_m: f64,
     /// The motion's CoM height at its last knot, m.
     pub nominal_final_com_height_m: f64,
+    /// Why the simulation stopped early (the plant's dynamics failed on a diverged state), or
+    /// null.
+    pub stopped: Option<String>,
 }
 
 /// Why the metrics could not be computed.
@@ -284,6 +292,9 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
     let final_com = last.com[2];
 
     let mut failures = Vec::new();
+    if let Some(why) = &run.stopped {
+        failures.push(format!("the simulation stopped {why}"));
+    }
     let phases: Vec<&str> = domains.iter().map(|d| d.name.as_str()).collect();
     if phases != ["sitting", "stand1", "stand2", "stopping"] {
         failures.push(format!("stage sequence {phases:?} is not sitting, stand1, stand2, stopping"));
@@ -353,6 +364,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         duration_s: run.sim_s,
         final_com_height_m: final_com,
         nominal_final_com_height_m: nominal_final,
+        stopped: run.stopped.clone(),
     })
 }
 

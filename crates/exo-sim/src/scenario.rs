@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use exo_dynamics::EXO_JOINT_ORDER;
 
 /// The two nominal motions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum MotionChoice {
     /// `trajectories/chair_to_stand.mcap`.
     ChairToStand,

@@ -28,13 +28,19 @@ fn run(scenario: Scenario) -> Run {
 #[test]
 fn the_seated_pose_is_resolved_for_the_chair_height() {
     let model = Model::from_urdf_file(root().join("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
-    let motion = exo_control::Motion::load(root().join("trajectories/chair_to_stand.mcap")).expect("motion");
-    let q0 = motion.domains[0].knots[0].q;
     let mut data = Data::new(&model);
     let pose = |q: &[f64], name: &str, data: &mut Data| {
         frame_placement(&model, data, q, model.frame_id(name).expect("frame")).expect("placement")
     };
-    for h in [0.5, 0.6, 0.7] {
+    // Table 3's extremes too: near full leg extension on the highest chairs.
+    let crouch = exo_control::Motion::load(root().join("trajectories/chair_to_crouch_to_stand.mcap")).expect("motion");
+    for h in [0.45, 0.75, 0.74] {
+        let q = seated_pose(&model, &crouch.domains[0].knots[0].q, h).expect("crouch pose");
+        assert!((pose(&q, "sitting_point", &mut data).translation.z - h).abs() < 1e-9, "crouch h {h}");
+    }
+    let motion = exo_control::Motion::load(root().join("trajectories/chair_to_stand.mcap")).expect("motion");
+    let q0 = motion.domains[0].knots[0].q;
+    for h in [0.45, 0.5, 0.6, 0.7, 0.74, 0.75] {
         let q = seated_pose(&model, &q0, h).expect("pose");
         assert!((pose(&q, "sitting_point", &mut data).translation.z - h).abs() < 1e-9, "h {h}");
         for sole in ["l_sole", "r_sole"] {

@@ -35,7 +35,7 @@ const GRID_SIZE: (u32, u32) = (1200, 800);
 /// The series colours (matplotlib's first six).
 const COLORS: [(u8, u8, u8); 6] =
     [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75)];
-const GREY: RGBColor = RGBColor(110, 110, 110);
+pub(crate) const GREY: RGBColor = RGBColor(110, 110, 110);
 /// The controller's stages in their order, and their light shades.
 const PHASES: [Phase; 4] = [Phase::Sitting, Phase::Stand1, Phase::Stand2, Phase::Stopping];
 const SHADES: [RGBColor; 4] =
@@ -45,28 +45,28 @@ const SHADES: [RGBColor; 4] =
 type Stage = (f64, f64, Phase);
 
 /// One line of a chart; a non-finite point breaks it.
-struct Series {
-    label: Option<String>,
-    color: RGBColor,
-    dashed: bool,
-    points: Vec<(f64, f64)>,
+pub(crate) struct Series {
+    pub(crate) label: Option<String>,
+    pub(crate) color: RGBColor,
+    pub(crate) dashed: bool,
+    pub(crate) points: Vec<(f64, f64)>,
 }
 
 impl Series {
     /// A solid line.
-    fn line(label: Option<String>, color: RGBColor, points: Vec<(f64, f64)>) -> Self {
+    pub(crate) fn line(label: Option<String>, color: RGBColor, points: Vec<(f64, f64)>) -> Self {
         Series { label, color, dashed: false, points }
     }
 }
 
 /// The `i`-th series colour.
-fn color(i: usize) -> RGBColor {
+pub(crate) fn color(i: usize) -> RGBColor {
     let (r, g, b) = COLORS[i % COLORS.len()];
     RGBColor(r, g, b)
 }
 
 /// One chart: its lines and axes; `stages` are shaded behind (empty for the x-y plot).
-struct Chart<'a> {
+pub(crate) struct Chart<'a> {
     title: String,
     x_label: &'static str,
     y_label: &'static str,
@@ -79,12 +79,12 @@ struct Chart<'a> {
 }
 
 /// One PNG: its charts in a `grid` (rows, columns).
-struct Figure<'a> {
-    name: &'static str,
-    caption: String,
-    size: (u32, u32),
-    grid: (usize, usize),
-    charts: Vec<Chart<'a>>,
+pub(crate) struct Figure<'a> {
+    pub(crate) name: String,
+    pub(crate) caption: String,
+    pub(crate) size: (u32, u32),
+    pub(crate) grid: (usize, usize),
+    pub(crate) charts: Vec<Chart<'a>>,
 }
 
 /// Draws every plot of the report into `dir`: (file, caption) pairs, none without a font.
@@ -166,7 +166,7 @@ pub fn draw_all(run: &Run, dir: &Path) -> Result<Vec<(PathBuf, String)>, OutputE
 }
 
 /// Registers DejaVu Sans as plotters' `sans-serif` once; false if no font could be read.
-fn font_registered() -> bool {
+pub(crate) fn font_registered() -> bool {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     *REGISTERED.get_or_init(|| {
         let env = std::env::var("EXO_PLOT_FONT").ok();
@@ -200,13 +200,13 @@ fn series(s: &[Sample], label: &str, i: usize, f: impl Fn(&Sample) -> f64) -> Se
 }
 
 /// A dashed horizontal line at `value` over `span`.
-fn level(label: Option<String>, value: f64, span: (f64, f64), color: RGBColor) -> Series {
+pub(crate) fn level(label: Option<String>, value: f64, span: (f64, f64), color: RGBColor) -> Series {
     Series { label, color, dashed: true, points: vec![(span.0, value), (span.1, value)] }
 }
 
 /// At most [`MAX_POINTS`]: each bucket's lowest and highest point in their order; a bucket
 /// without a finite point becomes a break.
-fn decimate(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+pub(crate) fn decimate(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     if points.len() <= MAX_POINTS {
         return points;
     }
@@ -233,18 +233,23 @@ fn single<'a>(
     series: Vec<Series>,
 ) -> Figure<'a> {
     let chart = Chart::new(caption, ("time (s)", y_label), stages, series);
-    Figure { name, caption: caption.into(), size: SIZE, grid: (1, 1), charts: vec![chart] }
+    Figure { name: name.into(), caption: caption.into(), size: SIZE, grid: (1, 1), charts: vec![chart] }
 }
 
 impl<'a> Chart<'a> {
     /// A full-size linear chart.
-    fn new(
+    pub(crate) fn new(
         title: &str,
         (x_label, y_label): (&'static str, &'static str),
         stages: &'a [Stage],
         series: Vec<Series>,
     ) -> Self {
         Chart { title: title.into(), x_label, y_label, series, stages, log_y: false, small: false }
+    }
+
+    /// This chart as a grid panel.
+    pub(crate) fn small(self) -> Self {
+        Chart { small: true, ..self }
     }
 }
 
@@ -270,7 +275,7 @@ fn joint_grid<'a>(
             Chart { small: true, ..Chart::new(joint, ("time (s)", ""), stages, series) }
         })
         .collect();
-    Figure { name, caption: caption.into(), size: GRID_SIZE, grid: (4, 3), charts }
+    Figure { name: name.into(), caption: caption.into(), size: GRID_SIZE, grid: (4, 3), charts }
 }
 
 /// The ZMP path, one colour a stage, in the closed outlines of `sp_both` and `sp_feet`.
@@ -290,13 +295,13 @@ fn zmp_figure(run: &Run) -> Figure<'static> {
     }
     let caption = "ZMP path in the support polygons sp_both and sp_feet (Fig. 4)";
     let chart = Chart::new(caption, ("x (m)", "y (m)"), &[], series);
-    Figure { name: "zmp.png", caption: caption.into(), size: (800, 600), grid: (1, 1), charts: vec![chart] }
+    Figure { name: "zmp.png".into(), caption: caption.into(), size: (800, 600), grid: (1, 1), charts: vec![chart] }
 }
 
 /// Draws the charts of `fig` in its grid (a grid under its caption) into `dir`; returns the PNG.
-fn draw_figure(dir: &Path, fig: &Figure) -> Result<PathBuf, OutputError> {
-    let path = dir.join(fig.name);
-    let err = |e: &dyn std::fmt::Display| OutputError::Plot { name: fig.name.into(), message: e.to_string() };
+pub(crate) fn draw_figure(dir: &Path, fig: &Figure) -> Result<PathBuf, OutputError> {
+    let path = dir.join(&fig.name);
+    let err = |e: &dyn std::fmt::Display| OutputError::Plot { name: fig.name.clone(), message: e.to_string() };
     let root = BitMapBackend::new(&path, fig.size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let area = if fig.charts.len() > 1 {
@@ -308,7 +313,7 @@ fn draw_figure(dir: &Path, fig: &Figure) -> Result<PathBuf, OutputError> {
         draw_chart(panel, chart).map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))?;
-    Ok(dir.join(fig.name))
+    Ok(dir.join(&fig.name))
 }
 
 /// The finite range of the points, padded by 5 % (a unit range if empty or flat).

@@ -1,0 +1,143 @@
+//! The robustness study on a reduced set of cases (a few per table, both motions): it runs, its
+//! JSON has the documented fields, and the paper's conclusions that hold on our model hold.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use exo_sim::closed_loop::{simulate, RunSettings};
+use exo_sim::metrics::summarize;
+use exo_sim::robustness::analysis::{conclusions, json, Verdict};
+use exo_sim::robustness::cases::{Selection, Test};
+use exo_sim::robustness::{run, Study, StudyOptions, STUDY_SUBSTEPS};
+use exo_sim::scenario::{MotionChoice, Scenario, UserChoice};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The reduced study, run once for all the tests of this file.
+fn study() -> &'static Study {
+    static STUDY: OnceLock<Study> = OnceLock::new();
+    STUDY.get_or_init(|| {
+        let options = StudyOptions { selection: Selection::Reduced, ..StudyOptions::default() };
+        run(&root(), &options, &|_, _| {}).expect("study")
+    })
+}
+
+#[test]
+fn every_reduced_case_runs_once_and_lands_in_the_json() {
+    let s = study();
+    // Per motion: user1, two heights, zero force, right spasticity, knee deficiency, and
+    // Section VIII at 0.62 m (lit1, ours under the baseline, ours under SU = Table 3's 0.62 m).
+    assert_eq!(s.runs.len(), 2 * 9);
+    assert_eq!(s.simulated, 2 * 9);
+    let j = json(s);
+    for motion in ["chair-to-stand", "chair-to-crouch-to-stand"] {
+        for (test, case) in [
+            ("users", "user1"),
+            ("chair_height", "0.50"),
+            ("zero_user_force", "zero"),
+            ("spasticity", "right"),
+            ("torque_deficiency", "r_knee"),
+            ("baseline", "lit1/0.62"),
+            ("baseline", "ours/0.62"),
+            ("baseline", "ours_su/0.62"),
+        ] {
+            let summary = &j["runs"][test][motion][case];
+            assert!(summary["success"].is_boolean(), "{test}/{motion}/{case}: {summary}");
+        }
+        assert!(j["ranges"][motion]["chair_height_m"]["tested"].is_array());
+        assert!(j["ranges"][motion]["user_mass_kg"]["succeed"].is_array());
+        assert!(j["baseline"][motion]["lit1"]["0.62"]["feet_friction_n"].is_number());
+        let eig = j["stability"][motion]["eigenvalues"].as_array().expect("eigenvalues");
+        assert_eq!(eig.len(), 12, "{motion}");
+        assert!(j["stability"][motion]["max_real_part"].is_number());
+    }
+    assert_eq!(j["conclusions"].as_array().map(Vec::len), Some(9));
+}
+
+#[test]
+fn conclusions_that_hold_on_our_model() {
+    let c = conclusions(study());
+    let verdict = |key: &str| c.iter().find(|c| c.key == key).map(|c| (c.verdict, c.evidence.clone())).expect(key);
+    // Table 4: both motions stand up without the user's force.
+    let (v, e) = verdict("zero_user_force");
+    assert_eq!(v, Verdict::Reproduced, "{e}");
+    // Section VI-C: SP's equilibrium is exponentially stable for both motions.
+    let (v, e) = verdict("stability");
+    assert_eq!(v, Verdict::Reproduced, "{e}");
+    // The comparisons across cases need the full study.
+    for key in [
+        "users",
+        "chair_height",
+        "spasticity",
+        "torque_deficiency",
+        "baseline_contacts",
+        "baseline_pitch",
+        "baseline_users",
+    ] {
+        assert_eq!(verdict(key).0, Verdict::NotTested, "{key}");
+    }
+}
+
+#[test]
+fn the_baseline_controller_violates_the_contacts_where_su_does_not() {
+    // Section VIII at a 0.62 m chair: the baseline QP (no contact rows) on y_lit1 lets the chair
+    // slip (our model: ~21 N over the cone; the paper's slips at the feet); SU keeps every cone.
+    let s = study();
+    let v = |key: &str| s.case(MotionChoice::ChairToStand, Test::Baseline, key).expect(key).summary.violations;
+    let (lit1, su) = (v("lit1/0.62"), v("ours_su/0.62"));
+    let contact = |x: &exo_sim::metrics::ViolationSummary| {
+        x.friction_feet_n.max().max(x.torsion_feet_nm).max(x.friction_chair_n.max()).max(0.0)
+    };
+    assert!(contact(&su) <= 0.1, "SU at 0.62 m: {:?}", su);
+    assert!(su.friction_feet_n.max().max(su.torsion_feet_nm) <= 1e-3, "SU's feet at 0.62 m: {:?}", su);
+    assert!(contact(&lit1) > 10.0, "lit1 at 0.62 m: {:?}", lit1);
+}
+
+#[test]
+fn one_substep_gives_the_summary_of_four() {
+    // User 1 on chair-to-stand: the most violent case (pitch acceleration in the thousands).
+    let root = root();
+    let scenario = Scenario { user: UserChoice::Named("user1".into()), ..Scenario::default() };
+    let model = exo_dynamics::Model::from_urdf_file(
+        root.join("assets/urdf/exo_nominal.urdf"),
+        exo_dynamics::urdf::Base::Floating,
+    )
+    .expect("model");
+    let summary = |substeps| {
+        let mut settings = RunSettings::default();
+        settings.plant.substeps = substeps;
+        let run = simulate(&root, &scenario, &settings, &mut |_| {}).expect("run");
+        summarize(&run, &root, &model).expect("summary")
+    };
+    let (one, four) = (summary(STUDY_SUBSTEPS), summary(4));
+    assert_eq!((one.success, &one.failures.len()), (four.success, &four.failures.len()));
+    let close = |a: f64, b: f64, what: &str| {
+        assert!((a - b).abs() <= 1e-4 * b.abs().max(1.0), "{what}: {a} (1 substep) against {b} (4)");
+    };
+    close(one.max_pitch_acc_deg_s2, four.max_pitch_acc_deg_s2, "max pitch acc");
+    close(one.min_pitch_acc_deg_s2, four.min_pitch_acc_deg_s2, "min pitch acc");
+    close(one.violations.friction_feet_n.max(), four.violations.friction_feet_n.max(), "feet friction");
+    close(one.violations.friction_chair_n.max(), four.violations.friction_chair_n.max(), "chair friction");
+    close(one.violations.joint_deg, four.violations.joint_deg, "joints");
+    close(one.max_tracking_error, four.max_tracking_error, "tracking");
+    close(one.final_com_height_m, four.final_com_height_m, "final CoM");
+}
+
+#[test]
+fn the_report_and_its_files_are_written() {
+    let dir = std::env::temp_dir().join(format!("exo-robustness-{}", std::process::id()));
+    let files = study().write(&dir, &root()).expect("write");
+    let report = std::fs::read_to_string(dir.join("REPORT.md")).expect("REPORT.md");
+    for heading in
+        ["## The paper's conclusions on our model", "## Table 2: users", "## Section VIII", "## Section VI-C"]
+    {
+        assert!(report.contains(heading), "{heading}");
+    }
+    let text = std::fs::read_to_string(dir.join("robustness.json")).expect("json");
+    let j: serde_json::Value = serde_json::from_str(&text).expect("parse");
+    assert_eq!(j["study"]["selection"], "reduced");
+    assert!(files.iter().all(|f| f.exists()));
+    std::fs::remove_dir_all(&dir).ok();
+}
