@@ -41,6 +41,11 @@ fn to_numpy_vector<'py>(py: Python<'py>, v: impl Iterator<Item = f64>) -> Bound<
 }
 
 impl Model {
+    /// The exo-dynamics model.
+    pub(crate) fn dynamics(&self) -> &dynamics::Model {
+        &self.model
+    }
+
     fn frame(&self, name: &str) -> PyResult<FrameId> {
         self.model.frame_id(name).ok_or_else(|| PyValueError::new_err(format!("unknown frame '{name}'")))
     }
@@ -64,6 +69,21 @@ impl Model {
         let model = dynamics::Model::from_urdf_file(&path, base).map_err(urdf_err)?;
         let data = Data::new(&model);
         Ok(Self { model, data })
+    }
+
+    /// One of the exo-system models shipped with exo (floating base): `"nominal"` (default; the
+    /// controller's model and the nominal plant), `"user1"`, `"user2"` or `"user3"` (Table 1;
+    /// the names of `exo.simulate(user=...)`).
+    #[staticmethod]
+    #[pyo3(signature = (user = "nominal"))]
+    fn nominal(user: &str) -> PyResult<Self> {
+        let choice = exo_sim::scenario::UserChoice::parse(user).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        if matches!(choice, exo_sim::scenario::UserChoice::Path(_)) {
+            return Err(PyValueError::new_err(format!(
+                "user {user:?}: expected nominal, user1, user2 or user3 (for a file, use Model.from_urdf)"
+            )));
+        }
+        Self::from_urdf(choice.urdf(&crate::data::nominal_root()?), true)
     }
 
     /// Number of position coordinates.

@@ -1,0 +1,323 @@
+"""The installed `exo` wheel: simulate() against the `exo-sim stand` CLI, Controller.step over the
+nominal replay against u*, the Python exceptions of bad arguments, parallel simulations in a
+thread pool, the shipped data and stubs, and examples/analyse_run.py.
+
+The CLI is `cargo run --release -p exo-sim` from the repository (or the binary named by the
+environment variable EXO_SIM_BIN).
+"""
+
+import ast
+import inspect
+import json
+import os
+import subprocess
+import sys
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import exo
+
+ROOT = Path(__file__).resolve().parents[2]
+# Short runs keep the cost low; 0.6 s covers the sitting domain's first third.
+SHORT_S = 0.6
+
+
+def without_wall_time(summary):
+    """The summary without the one field that depends on the machine's speed."""
+    return {k: v for k, v in summary.items() if k != "realtime_factor"}
+
+
+def exo_sim_cli(args, out):
+    """Runs `exo-sim stand ARGS --out OUT`; returns summary.json's content."""
+    binary = os.environ.get("EXO_SIM_BIN")
+    cmd = [binary] if binary else ["cargo", "run", "--quiet", "--release", "-p", "exo-sim", "--"]
+    proc = subprocess.run([*cmd, "stand", *args, "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
+    # 0: success, 3: the run failed the success rule (a short run always does).
+    assert proc.returncode in (0, 3), proc.stderr
+    return json.loads((out / "summary.json").read_text())
+
+
+def test_simulate_summary_equals_the_cli_summary_json(tmp_path):
+    kwargs = dict(user="user1", spasticity="right", user_force="0.5", duration=SHORT_S)
+    cli = exo_sim_cli(
+        ["--user", "user1", "--spasticity", "right", "--user-force", "0.5", "--duration", str(SHORT_S)], tmp_path
+    )
+    run = exo.simulate(**kwargs)
+    assert without_wall_time(run.summary) == without_wall_time(cli)
+    assert run.summary["spasticity"] == "right:15" and run.summary["user"] == "user1"
+    # A number means what its string means.
+    assert without_wall_time(exo.simulate(**{**kwargs, "user_force": 0.5}).summary) == without_wall_time(cli)
+
+
+def test_time_series_are_the_run(tmp_path):
+    run = exo.simulate(duration=SHORT_S)
+    n = len(run)
+    assert n == round(SHORT_S / 1e-3) == run.summary["qp"]["ticks"]
+    shapes = {
+        "t": (n,),
+        "q": (n, 18),
+        "qdot": (n, 18),
+        "qddot": (n, 18),
+        "u": (n, 12),
+        "u_applied": (n, 12),
+        "zeta_expected": (n, 3),
+        "zeta_applied": (n, 3),
+        "gamma": (n, 15),
+        "zmp": (n, 2),
+        "com": (n, 3),
+        "y": (n, 6),
+        "tracking_error": (n,),
+        "domain": (n,),
+        "phase": (n,),
+        "contacts": (n,),
+        "status": (n,),
+        "fallback": (n,),
+        "fault": (n,),
+    }
+    for name, shape in shapes.items():
+        assert getattr(run, name).shape == shape, name
+    assert np.allclose(np.diff(run.t), 1e-3)
+    assert set(run.phase) == {"sitting"} and set(run.contacts) == {"sitting"}
+    assert (run.domain == 0).all() and (run.status == "solved").all() and (run.fallback == "none").all()
+    assert run.tracking_error.max() == pytest.approx(run.summary["max_tracking_error"], rel=1e-12)
+    pitch = np.degrees(run.qddot[:, 4])
+    assert pitch.max() == pytest.approx(run.summary["max_pitch_acc_deg_s2"], rel=1e-12)
+    # The motion's URDF and the plant's are the shipped ones unless root= says otherwise.
+    assert run.plant_urdf.startswith(exo.data_root())
+    # write() makes the CLI's files.
+    files = {Path(f).name for f in run.write(tmp_path / "out")}
+    assert {"summary.json", "report.md", "run.mcap"} <= files and any(f.endswith(".png") for f in files)
+    assert json.loads((tmp_path / "out" / "summary.json").read_text()) == run.summary
+
+
+def test_root_and_motion_file_override_the_shipped_data():
+    base = exo.simulate(duration=0.05).summary
+    repo = exo.simulate(duration=0.05, root=ROOT, motion_file=ROOT / "trajectories" / "chair_to_stand.mcap")
+    assert without_wall_time(repo.summary) == without_wall_time(base)
+    assert repo.plant_urdf.startswith(str(ROOT))
+    urdf = exo.simulate(duration=0.05, user=ROOT / "assets" / "urdf" / "exo_nominal.urdf").summary
+    assert without_wall_time({**urdf, "user": "nominal"}) == without_wall_time(base)
+
+
+def sensors(k, wrench, sitting):
+    """The sensors of a knot as crates/exo-control/tests/controller.rs builds them."""
+    feet = np.array([[wrench[2] / 4] * 4, [wrench[8] / 4] * 4])
+    return feet, (wrench[14] if sitting else 0.0)
+
+
+@pytest.mark.parametrize("name", ["chair-to-stand", "chair-to-crouch-to-stand"])
+def test_controller_replays_the_nominal_motion(name):
+    motion = exo.Motion.nominal(name)
+    ctrl = exo.Controller(exo.Model.nominal(), motion)
+    phases, worst = [], 0.0
+    for i, d in enumerate(motion.domains):
+        sitting = len(d.contacts) == 3
+        # A domain's first knot repeats the previous one's last; it is fed once.
+        for k in range(1 if i > 0 else 0, d.num_knots):
+            feet, seat = sensors(k, d.wrench[k], sitting)
+            cmd = ctrl.step(d.q[k], d.qdot[k], feet, d.t[k], seat_force=seat)
+            assert cmd["fallback"] == "none" and cmd["fault"] is None, (name, d.t[k], cmd)
+            assert cmd["status"] in ("solved", "almost_solved")
+            if not phases or phases[-1] != cmd["phase"]:
+                phases.append(cmd["phase"])
+            if cmd["phase"] != "stopping":
+                assert abs(cmd["domain"] - i) <= 1
+                u_star = d.u[k]
+                worst = max(worst, np.abs(cmd["u"] - u_star).max() / max(1.0, np.abs(u_star).max()))
+    assert phases == ["sitting", "stand1", "stand2", "stopping"]
+    # The Rust replay's tolerance (crates/exo-control/tests/controller.rs).
+    assert worst < 1e-3, worst
+
+
+def test_motion_content_as_arrays():
+    m = exo.Motion.nominal()
+    assert m.domain_names == ["sitting", "standing"] and m.duration == pytest.approx(3.5)
+    assert m.meta["q_names"] == exo.JOINT_ORDER
+    sitting = m.domain("sitting")
+    assert sitting.contacts == ["right_foot", "left_foot", "chair"] and sitting.guard == "chair_fz_zero"
+    k = sitting.num_knots
+    assert sitting.q.shape == (k, 18) and sitting.u.shape == (k, 12) and sitting.wrench.shape == (k, 15)
+    ny = len(sitting.outputs)
+    assert sitting.H0.shape == (ny, 18)
+    assert sitting.bezier_coefficients.shape == (ny, sitting.bezier_degree + 1)
+    # h0 at the knots follows the Bezier fit to its stated error.
+    for j in range(k):
+        h_d, _, _ = sitting.desired_outputs(sitting.t[j])
+        assert np.all(np.abs(sitting.h0(sitting.q[j]) - h_d) <= sitting.bezier_fit_error + 1e-12)
+    polygon = m.meta["support_polygons"]["sp_feet"]
+    assert polygon.ndim == 2 and polygon.shape[1] == 2
+    with pytest.raises(KeyError):
+        m.domain("flying")
+
+
+def test_bad_arguments_raise_the_right_exceptions(tmp_path):
+    for kwargs, message in [
+        (dict(motion="chair"), "--motion"),
+        (dict(user="user9"), "--user"),
+        (dict(user_force="-1"), "--user-force"),
+        (dict(user_force=-1.0), "--user-force"),
+        (dict(spasticity="middle"), "--spasticity"),
+        (dict(torque_deficiency="r_elbow"), "--torque-deficiency"),
+        (dict(torque_deficiency="right:2"), "--torque-deficiency"),
+        (dict(chair_height=5.0), "--chair-height"),
+        (dict(chair_height=float("nan")), "--chair-height"),
+        (dict(duration=0.0), "--duration"),
+        (dict(controller_settings={"alpha": -1.0}), "alpha"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            exo.simulate(**kwargs)
+    with pytest.raises(TypeError, match="bogus"):
+        exo.simulate(controller_settings={"bogus": 1.0})
+    with pytest.raises(TypeError):
+        exo.simulate(user_force=[1.0])
+    for kwargs in [
+        dict(motion_file=tmp_path / "missing.mcap"),
+        dict(user=str(tmp_path / "missing.urdf")),
+        dict(root=tmp_path / "no-such-dir"),
+    ]:
+        with pytest.raises(FileNotFoundError):
+            exo.simulate(duration=0.01, **kwargs)
+    with pytest.raises(FileNotFoundError):
+        exo.Motion.load(tmp_path / "missing.mcap")
+    (tmp_path / "bad.mcap").write_bytes(b"not an mcap file")
+    with pytest.raises(exo.MotionError, match="not an MCAP file"):
+        exo.Motion.load(tmp_path / "bad.mcap")
+    with pytest.raises(exo.MotionError):
+        exo.simulate(motion_file=tmp_path / "bad.mcap")
+    with pytest.raises(ValueError):
+        exo.Motion.nominal("chair-to-sky")
+    with pytest.raises(exo.SimulationError, match="seated pose"):
+        exo.simulate(chair_height=1.1, duration=0.01)
+
+    motion, model = exo.Motion.nominal(), exo.Model.nominal()
+    with pytest.raises(TypeError, match="nope"):
+        exo.Controller(model, motion, nope=1)
+    with pytest.raises(ValueError, match="kp"):
+        exo.Controller(model, motion, kp=-1.0)
+    with pytest.raises(ValueError, match="stop_phase"):
+        exo.Controller(model, motion, stop_phase=2.0)
+    with pytest.raises(ValueError):
+        exo.Controller(exo.Model.from_urdf(ROOT / "assets" / "urdf" / "exo_nominal.urdf", floating_base=False), motion)
+    ctrl = exo.Controller(model, motion)
+    d = motion.domains[0]
+    feet, seat = sensors(0, d.wrench[0], True)
+    good = ctrl.step(d.q[0], d.qdot[0], feet, d.t[0], seat)
+    with pytest.raises(ValueError, match="shape"):
+        ctrl.step(d.q[0][:17], d.qdot[0], feet, d.t[0])
+    with pytest.raises(ValueError, match="foot_forces"):
+        ctrl.step(d.q[0], d.qdot[0], [1.0, 2.0, 3.0], d.t[0])
+    q = d.q[1].copy()
+    q[9] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        ctrl.step(q, d.qdot[1], feet, d.t[1])
+    assert ctrl.command["fallback"] == "hold" and "NaN" in ctrl.command["fault"]
+    q[9] = 7.0  # a knee far outside its limits: a sensor fault
+    with pytest.raises(ValueError, match="out of range"):
+        ctrl.step(q, d.qdot[1], feet, d.t[1])
+    safe = ctrl.command
+    assert safe["fallback"] == "hold" and "out of range" in safe["fault"]
+    assert np.array_equal(safe["u"], good["u"])
+    # ... and the controller recovers on good sensors (as a flat (8,) foot_forces).
+    again = ctrl.step(d.q[1], d.qdot[1], feet.ravel(), d.t[1], seat)
+    assert again["fault"] is None and again["fallback"] == "none"
+    for cls in (exo.DynamicsError, exo.MotionError, exo.ControlError, exo.SimulationError):
+        assert issubclass(cls, exo.ExoError) and not issubclass(cls, ValueError)
+
+
+def test_simulations_run_in_parallel_in_a_thread_pool():
+    cases = [dict(duration=SHORT_S), dict(duration=SHORT_S, spasticity="right", user="user1")]
+    sequential = [without_wall_time(exo.simulate(**c).summary) for c in cases]
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        parallel = [without_wall_time(r.summary) for r in pool.map(lambda c: exo.simulate(**c), cases)]
+    assert parallel == sequential
+    # The GIL is released while a run computes: this thread keeps running meanwhile.
+    started = threading.Event()
+
+    def work():
+        started.set()
+        return exo.simulate(duration=SHORT_S)
+
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        future = pool.submit(work)
+        started.wait()
+        spins = 0
+        while not future.done():
+            spins += 1
+        future.result()
+    assert spins > 10_000, spins
+
+
+def test_the_wheel_is_installed_with_its_data_and_stubs(tmp_path):
+    package = Path(exo.__file__).parent
+    assert "site-packages" in package.parts, f"exo should be the installed wheel, not {package}"
+    assert (package / "__init__.pyi").exists() and (package / "py.typed").exists()
+    data = Path(exo.data_root())
+    for rel in ("assets/urdf/exo_nominal.urdf", "assets/urdf/limits.json", "trajectories/chair_to_stand.mcap"):
+        assert (data / rel).read_bytes() == (ROOT / rel).read_bytes()
+    # Outside the repository, in a fresh interpreter.
+    code = "import exo; r = exo.simulate(duration=0.02); print(r.summary['qp']['ticks'])"
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "20"
+    for name in ("simulate", "Controller", "Motion", "Domain", "SimulationResult", "Model", "data_root"):
+        assert len(getattr(exo, name).__doc__ or "") > 80, name
+    assert "chair_height" in exo.simulate.__doc__ and "foot_forces" in exo.Controller.step.__doc__
+
+
+def test_the_stubs_cover_every_public_name():
+    tree = ast.parse((Path(exo.__file__).parent / "__init__.pyi").read_text())
+    stubbed = {}
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            stubbed[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
+        elif isinstance(node, ast.FunctionDef):
+            stubbed[node.name] = set()
+        elif isinstance(node, ast.AnnAssign):
+            stubbed[node.target.id] = set()
+    for name in (n for n in dir(exo) if not n.startswith("_")):
+        obj = getattr(exo, name)
+        if inspect.ismodule(obj):
+            continue  # the compiled extension itself, exo.exo
+        assert name in stubbed, name
+        if isinstance(obj, type) and not issubclass(obj, BaseException):
+            public = {a for a in vars(obj) if not a.startswith("_")}
+            assert public <= stubbed[name], (name, public - stubbed[name])
+            for attr in public:
+                assert getattr(obj, attr).__doc__, f"{name}.{attr} has no docstring"
+
+
+def test_the_example_writes_its_plots(tmp_path):
+    out = tmp_path / "plots"
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "analyse_run.py"), str(out), "--user", "user1", "--duration", "1.0"],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    for name in ("tracking_error.png", "pitch_acceleration.png", "contact_forces.png"):
+        png = out / name
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+        assert png.stat().st_size > 10_000, name
+
+
+def test_robustness_returns_the_study_json(tmp_path):
+    # The reduced study of one motion (a few cases per table, ~10 runs, GIL released).
+    study = exo.robustness(["chair-to-stand"], reduced=True, out=tmp_path)
+    assert study["study"]["selection"] == "reduced"
+    assert study["study"]["motions"] == ["chair-to-stand"]
+    assert {"runs", "ranges", "baseline", "stability", "conclusions"} <= set(study)
+    user1 = study["runs"]["users"]["chair-to-stand"]["user1"]
+    assert user1["user"] == "user1" and isinstance(user1["success"], bool)
+    assert len(study["stability"]["chair-to-stand"]["eigenvalues"]) == 12
+    # The files of `exo-sim robustness --out`, the JSON the same document.
+    assert (tmp_path / "REPORT.md").is_file()
+    assert json.loads((tmp_path / "robustness.json").read_text()) == study
+
+
+@pytest.mark.parametrize("motions", [["stand-to-chair"], []])
+def test_robustness_bad_motions_raise_value_error(motions):
+    with pytest.raises(ValueError):
+        exo.robustness(motions, reduced=True)
