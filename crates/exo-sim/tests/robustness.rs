@@ -141,3 +141,53 @@ fn the_report_and_its_files_are_written() {
     assert!(files.iter().all(|f| f.exists()));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A summary as JSON without its one wall-clock field.
+fn deterministic(summary: &exo_sim::metrics::Summary) -> serde_json::Value {
+    let mut v = serde_json::to_value(summary).expect("json");
+    v.as_object_mut().expect("object").remove("realtime_factor");
+    v
+}
+
+#[test]
+fn the_study_is_bit_identical_across_thread_counts() {
+    // The chair-to-stand half of the shared (2-thread) study again on one thread: every
+    // summary (all but the wall-clock real-time factor) is identical to the bit.
+    let options = StudyOptions {
+        motions: vec![MotionChoice::ChairToStand],
+        selection: Selection::Reduced,
+        jobs: 1,
+        ..StudyOptions::default()
+    };
+    let one = run(&root(), &options, &|_, _| {}).expect("study");
+    assert_eq!(one.threads, 1);
+    let shared = study();
+    for r in &one.runs {
+        let other = shared.case(MotionChoice::ChairToStand, r.case.test, &r.case.key).expect("same case");
+        assert_eq!(deterministic(&r.summary).to_string(), deterministic(&other.summary).to_string(), "{}", r.name());
+        // Debug prints every f64 to round trip (NaN as NaN, which == would not match).
+        assert_eq!(format!("{:?}", r.trace), format!("{:?}", other.trace), "{}", r.name());
+    }
+    assert_eq!(
+        one.stability[&MotionChoice::ChairToStand].eigenvalues,
+        shared.stability[&MotionChoice::ChairToStand].eigenvalues
+    );
+}
+
+#[test]
+fn a_run_repeats_to_the_bit() {
+    let root = root();
+    let scenario = Scenario {
+        spasticity: Some(exo_sim::scenario::Spasticity::parse("right").expect("parse")),
+        duration: Some(1.0),
+        ..Scenario::default()
+    };
+    let a = simulate(&root, &scenario, &RunSettings::default(), &mut |_| {}).expect("run");
+    let b = simulate(&root, &scenario, &RunSettings::default(), &mut |_| {}).expect("run");
+    assert_eq!(a.samples.len(), b.samples.len());
+    for (x, y) in a.samples.iter().zip(&b.samples) {
+        let bits = |s: &exo_sim::closed_loop::Sample| s.u.map(f64::to_bits);
+        assert_eq!(bits(x), bits(y), "torques at t = {}", x.t);
+        assert_eq!(x.q.map(f64::to_bits), y.q.map(f64::to_bits), "state at t = {}", x.t);
+    }
+}
