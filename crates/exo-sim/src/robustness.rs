@@ -115,8 +115,8 @@ pub enum RobustnessError {
     Sim {
         /// The case.
         case: String,
-        /// The simulator's error.
-        source: SimError,
+        /// The simulator's error (boxed: it is large).
+        source: Box<SimError>,
     },
     /// A run could not be summarised.
     #[error("{case}: metrics: {source}")]
@@ -132,7 +132,7 @@ pub enum RobustnessError {
         /// The motion.
         motion: &'static str,
         /// The error.
-        source: StabilityError,
+        source: Box<StabilityError>,
     },
     /// The worker threads could not be started.
     #[error("worker threads: {0}")]
@@ -222,7 +222,7 @@ pub fn run(
                 };
                 let name = case_name(case);
                 let run = simulate(root, scenario, &settings, &mut |_| {})
-                    .map_err(|source| RobustnessError::Sim { case: name.clone(), source })?;
+                    .map_err(|source| RobustnessError::Sim { case: name.clone(), source: Box::new(source) })?;
                 let summary =
                     summarize(&run, root, &model).map_err(|source| RobustnessError::Metrics { case: name, source })?;
                 let trace = Trace::of(&run);
@@ -238,7 +238,7 @@ pub fn run(
             .par_iter()
             .map(|&motion| {
                 let s = linearise(root, motion, &StabilitySettings::default())
-                    .map_err(|source| RobustnessError::Stability { motion: motion.name(), source })?;
+                    .map_err(|source| RobustnessError::Stability { motion: motion.name(), source: Box::new(source) })?;
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 Ok((motion, s))
             })
