@@ -32,4 +32,7 @@ pub use domain::{
 pub use elimination::{ContactElimination, NC_MAX, NV, NX};
 pub use error::ControlError;
 pub use objectives::{fit_outputs, Objectives};
-pub use supervisor::{Command, Controller, ControllerSettings, Phase, Sensors};
+pub use supervisor::{
+    Command, Controller, ControllerSettings, Phase, Sensors, SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N,
+    SENSOR_MAX_RATE,
+};

@@ -33,6 +33,8 @@ pub enum DynError {
     JointOrder {
         /// The first `q` index where the order differs.
         index: usize,
+        /// The joint the order requires there (`None`: the model has more joints than the order).
+        expected: Option<&'static str>,
     },
     /// A frame index that the model does not have.
     UnknownFrame {
@@ -75,8 +77,11 @@ impl fmt::Display for DynError {
             DynError::FloatingBaseNotFirst => write!(f, "the floating base must be added before any other joint"),
             DynError::Massless => write!(f, "the model has no moving mass: its centre of mass is undefined"),
             DynError::DataMismatch => write!(f, "this Data was built for another model"),
-            DynError::JointOrder { index } => {
-                write!(f, "joint at q index {index} is not the one the exo coordinate order requires")
+            DynError::JointOrder { index, expected: Some(name) } => {
+                write!(f, "joint at q index {index} is not `{name}`, the one the exo coordinate order requires")
+            }
+            DynError::JointOrder { index, expected: None } => {
+                write!(f, "joint at q index {index} is beyond the exo coordinate order ({index} coordinates)")
             }
             DynError::UnknownFrame { index } => write!(f, "frame index {index} is not in the model"),
             DynError::UnknownJoint { index } => write!(f, "joint index {index} is not in the model"),

@@ -191,12 +191,13 @@ impl Model {
         &self.gravity
     }
 
-    /// Checks that the joints are exactly `order`, in `q` order.
-    pub fn check_joint_order(&self, order: &[&str]) -> Result<(), DynError> {
+    /// Checks that the joints are exactly `order`, in `q` order; the error names the first
+    /// index that differs and the joint `order` has there.
+    pub fn check_joint_order(&self, order: &[&'static str]) -> Result<(), DynError> {
         let names = &self.names[1..];
         match (0..order.len().max(names.len())).find(|&k| names.get(k).map(String::as_str) != order.get(k).copied()) {
             None => Ok(()),
-            Some(index) => Err(DynError::JointOrder { index }),
+            Some(index) => Err(DynError::JointOrder { index, expected: order.get(index).copied() }),
         }
     }
 }

@@ -318,10 +318,20 @@ impl Controller {
     /// [`Controller::command`] is the safe command (last torques, clamped; `fault` set). Allocation-free (but for Clarabel's own allocation in a
     /// solve) and panic-free.
     pub fn step(&mut self, sensors: &Sensors, t: f64) -> Result<&Command, ControlError> {
-        if let Err(e) = self.check(sensors, t) {
-            self.safe_command(t, e);
-            return Err(e);
+        match self.tick(sensors, t) {
+            Ok(()) => Ok(&self.command),
+            Err(e) => {
+                // Every failure, the re-anchoring of a stage's start included, gives the safe
+                // command (issue 8's property tests found a start that did not).
+                self.safe_command(t, e);
+                Err(e)
+            }
         }
+    }
+
+    /// The tick of [`Controller::step`]; on success `self.command` is its command.
+    fn tick(&mut self, sensors: &Sensors, t: f64) -> Result<(), ControlError> {
+        self.check(sensors, t)?;
         let (q, qdot) = (&sensors.q, &sensors.qdot);
         if !self.started {
             if let Some(first) = self.stages.first_mut() {
@@ -339,16 +349,10 @@ impl Controller {
         };
         let t_bez = dc.phase(t).unwrap_or(f64::NAN);
         let ny = dc.ny();
-        let d = match dc.step(t, q, qdot) {
-            Ok(d) => *d,
-            Err(e) => {
-                // A model failure at this state (a singular D, say): the safe command too.
-                self.safe_command(t, e);
-                return Err(e);
-            }
-        };
+        // A model failure at this state (a singular D, say) gives the safe command too.
+        let d = *dc.step(t, q, qdot)?;
         self.command = command_of(&d, t, phase, domain, t_bez, ny, chair);
-        Ok(&self.command)
+        Ok(())
     }
 
     /// The last command.
