@@ -214,11 +214,13 @@ class Controller:
         foot_forces: _ArrayLike,
         t: float,
         seat_force: Optional[float] = None,
+        stamp: Optional[float] = None,
     ) -> Dict[str, Any]:
         """One tick: ``u`` (12), ``zeta`` (3), ``phase``, ``domain``, ``domain_name``, ``t_bez``,
         ``status``, ``iterations``, ``fallback``, ``ny``, ``y``, ``ydot``, ``gamma`` (15),
-        ``zmp``, ``chair_force``, ``fault``. Bad sensors raise ValueError; ``command`` then
-        holds the safe command."""
+        ``zmp``, ``chair_force``, ``fault``. ``stamp`` is when the readings were taken (default
+        ``t``). Bad sensors, a stale frame or inconsistent readings raise ValueError;
+        ``command`` then holds the safe command."""
     @property
     def command(self) -> Dict[str, Any]:
         """The last command (after a fault, the safe one)."""
@@ -328,9 +330,11 @@ def simulate(
     motion_file: Optional[_PathLike] = None,
     root: Optional[_PathLike] = None,
     controller_settings: Optional[Dict[str, Any]] = None,
+    faults: Optional[Dict[str, Any]] = None,
 ) -> SimulationResult:
-    """One closed-loop sit-to-stand run, as ``exo-sim stand`` with the same option strings.
-    The GIL is released while it runs."""
+    """One closed-loop sit-to-stand run, as ``exo-sim stand`` with the same option strings
+    (``faults``: ``encoders``, ``imu_noise``, ``imu_bias``, ``latency``, ``foot_fault``,
+    ``torque_ripple``, ``seed``). The GIL is released while it runs."""
 
 def robustness(
     motions: Optional[List[str]] = None,

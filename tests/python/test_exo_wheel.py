@@ -26,11 +26,6 @@ ROOT = Path(__file__).resolve().parents[2]
 SHORT_S = 0.6
 
 
-def without_wall_time(summary):
-    """The summary without the one field that depends on the machine's speed."""
-    return {k: v for k, v in summary.items() if k != "realtime_factor"}
-
-
 def exo_sim_cli(args, out):
     """Runs `exo-sim stand ARGS --out OUT`; returns summary.json's content."""
     binary = os.environ.get("EXO_SIM_BIN")
@@ -47,10 +42,10 @@ def test_simulate_summary_equals_the_cli_summary_json(tmp_path):
         ["--user", "user1", "--spasticity", "right", "--user-force", "0.5", "--duration", str(SHORT_S)], tmp_path
     )
     run = exo.simulate(**kwargs)
-    assert without_wall_time(run.summary) == without_wall_time(cli)
+    assert run.summary == cli
     assert run.summary["spasticity"] == "right:15" and run.summary["user"] == "user1"
     # A number means what its string means.
-    assert without_wall_time(exo.simulate(**{**kwargs, "user_force": 0.5}).summary) == without_wall_time(cli)
+    assert exo.simulate(**{**kwargs, "user_force": 0.5}).summary == cli
 
 
 def test_time_series_are_the_run(tmp_path):
@@ -97,10 +92,10 @@ def test_time_series_are_the_run(tmp_path):
 def test_root_and_motion_file_override_the_shipped_data():
     base = exo.simulate(duration=0.05).summary
     repo = exo.simulate(duration=0.05, root=ROOT, motion_file=ROOT / "trajectories" / "chair_to_stand.mcap")
-    assert without_wall_time(repo.summary) == without_wall_time(base)
+    assert repo.summary == base
     assert repo.plant_urdf.startswith(str(ROOT))
     urdf = exo.simulate(duration=0.05, user=ROOT / "assets" / "urdf" / "exo_nominal.urdf").summary
-    assert without_wall_time({**urdf, "user": "nominal"}) == without_wall_time(base)
+    assert {**urdf, "user": "nominal"} == base
 
 
 def sensors(k, wrench, sitting):
@@ -230,9 +225,9 @@ def test_bad_arguments_raise_the_right_exceptions(tmp_path):
 
 def test_simulations_run_in_parallel_in_a_thread_pool():
     cases = [dict(duration=SHORT_S), dict(duration=SHORT_S, spasticity="right", user="user1")]
-    sequential = [without_wall_time(exo.simulate(**c).summary) for c in cases]
+    sequential = [exo.simulate(**c).summary for c in cases]
     with ThreadPoolExecutor(max_workers=2) as pool:
-        parallel = [without_wall_time(r.summary) for r in pool.map(lambda c: exo.simulate(**c), cases)]
+        parallel = [r.summary for r in pool.map(lambda c: exo.simulate(**c), cases)]
     assert parallel == sequential
     # The GIL is released while a run computes: this thread keeps running meanwhile.
     started = threading.Event()
@@ -321,3 +316,29 @@ def test_robustness_returns_the_study_json(tmp_path):
 def test_robustness_bad_motions_raise_value_error(motions):
     with pytest.raises(ValueError):
         exo.robustness(motions, reduced=True)
+
+
+def test_faults_run_as_the_cli_options_and_repeat():
+    faults = {"encoders": "131072:200", "imu_noise": "0.05:0.2", "latency": 1, "foot_fault": "right:dropout@0.1+0.01"}
+    a = exo.simulate(duration=0.2, faults={**faults, "seed": 5}).summary
+    assert a == exo.simulate(duration=0.2, faults={**faults, "seed": 5}).summary
+    assert a["faults"] == ["encoders:131072:200", "imu-noise:0.05:0.2", "latency:1", "foot:right:dropout@0.1+0.01"]
+    # The dropout's 10 frames reach the controller one tick late, each refused.
+    assert a["qp"]["sensor_faults"] == 10 and a["first_fault"].startswith("at t = 0.101 s")
+    with pytest.raises(ValueError, match="--foot-fault"):
+        exo.simulate(duration=0.05, faults={"foot_fault": "middle:stuck"})
+    with pytest.raises(ValueError, match="unknown key"):
+        exo.simulate(duration=0.05, faults={"gremlins": 1})
+
+
+def test_the_watchdog_refuses_a_stale_frame():
+    motion = exo.Motion.nominal()
+    ctrl = exo.Controller(exo.Model.nominal(), motion)
+    d = motion.domain("sitting")
+    feet, seat = sensors(3, d.wrench[3], True)
+    t = d.t[3]
+    assert ctrl.step(d.q[3], d.qdot[3], feet, t, seat_force=seat)["fault"] is None
+    with pytest.raises(ValueError, match="stale"):
+        ctrl.step(d.q[3], d.qdot[3], feet, t + 0.004, seat_force=seat, stamp=t)
+    assert ctrl.command["fallback"] == "hold" and "stale" in ctrl.command["fault"]
+    assert exo.Controller.default_settings()["watchdog_max_age_s"] == pytest.approx(2.5e-3)

@@ -25,6 +25,7 @@ mod error;
 mod objectives;
 mod reduction;
 mod supervisor;
+pub mod watchdog;
 
 pub use domain::{
     support_polygon, DomainCommand, DomainController, DomainSettings, Fallback, Law, SpSettings, TABLE8_TORQUE_MAX_NM,
@@ -36,3 +37,4 @@ pub use supervisor::{
     Command, Controller, ControllerSettings, Phase, Sensors, SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N,
     SENSOR_MAX_RATE,
 };
+pub use watchdog::WatchdogSettings;

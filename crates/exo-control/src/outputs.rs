@@ -62,6 +62,7 @@ pub const MAX_OUTPUTS: usize = 6;
 
 /// The `q` index of a coordinate of [`EXO_JOINT_ORDER`], by name (evaluated at compile time;
 /// a name that is not there fails the build).
+#[allow(clippy::panic)] // only ever evaluated in const items: a bad name is a compile error
 pub(crate) const fn coordinate(name: &str) -> usize {
     let mut k = 0;
     while k < EXO_JOINT_ORDER.len() {

@@ -1,6 +1,6 @@
 //! The hybrid [`Controller`] on the committed motions: replaying the optimal states tick by tick
 //! (the stage sequence, feasibility, the equality rows, u against u*), sensor faults (typed
-//! error, safe command), the fallbacks on an impossible QP, and a warm-updated domain QP against
+//! error, safe command), the watchdog (stale frames, encoder jumps, a dead foot), the fallbacks on an impossible QP, and a warm-updated domain QP against
 //! a freshly built one.
 #![cfg(feature = "std")]
 
@@ -34,6 +34,7 @@ fn sensors(k: &Knot, sitting: bool) -> Sensors {
         qdot: k.qdot,
         foot_forces: [[feet[0]; 4], [feet[1]; 4]],
         seat_force: Some(if sitting { k.wrench[14] } else { 0.0 }),
+        stamp: k.t,
     }
 }
 
@@ -133,6 +134,147 @@ fn bad_sensors_give_a_typed_error_and_a_safe_command() {
     // The controller recovers on good sensors.
     let c = ctrl.step(&sensors(k, true), k.t + 2e-3).expect("good again");
     assert_eq!((c.fault, c.fallback), (None, Fallback::None));
+}
+
+/// Asserts that `err` is the safe command's recorded fault: the torques held, within bounds.
+fn assert_safe(ctrl: &Controller, err: ControlError, held: &[f64; 12], what: &str) {
+    let c = ctrl.command();
+    assert_eq!(c.fault, Some(err), "{what}");
+    assert_eq!(c.fallback, Fallback::Hold, "{what}");
+    assert_eq!(&c.u, held, "{what}: the safe command holds the last torques");
+}
+
+#[test]
+fn the_watchdog_refuses_stale_and_out_of_order_frames() {
+    let (model, motion) = load("trajectories/chair_to_stand.mcap");
+    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let k = &motion.domains[0].knots[3];
+    // (Field by field, not `Sensors { stamp, ..base }`: clippy 1.95 crashes on the struct update
+    // of this struct in a closure.)
+    let at = |stamp: f64| {
+        let mut s = sensors(k, true);
+        s.stamp = stamp;
+        s
+    };
+    let t0 = k.t;
+    let good = ctrl.step(&at(t0), t0).expect("fresh").u;
+    // One tick of latency and a lost frame pass (limit 2.5 ms).
+    // The same frame again, 1 ms and 2 ms later (a late bus).
+    ctrl.step(&at(t0), t0 + 1e-3).expect("1 ms old");
+    let held = ctrl.step(&at(t0), t0 + 2e-3).expect("2 ms old").u;
+    // A frozen bus: the same frame 3 ms later.
+    let err = ctrl.step(&at(t0), t0 + 3e-3).expect_err("3 ms old");
+    assert_eq!(err, ControlError::StaleSensors { stamp: t0, t: t0 + 3e-3 });
+    assert_safe(&ctrl, err, &held, "stale");
+    // From the future.
+    let err = ctrl.step(&at(t0 + 5e-3), t0 + 4e-3).expect_err("from the future");
+    assert!(matches!(err, ControlError::StaleSensors { .. }), "{err}");
+    // Fresh again, then a frame older than the last one (out of order).
+    ctrl.step(&at(t0 + 5e-3), t0 + 5e-3).expect("fresh again");
+    let err = ctrl.step(&at(t0 + 4.5e-3), t0 + 5.5e-3).expect_err("out of order");
+    assert!(matches!(err, ControlError::StaleSensors { .. }), "{err}");
+    assert!(good.iter().all(|u| u.is_finite()));
+    let err = ctrl.step(&at(f64::NAN), t0 + 6e-3).expect_err("NaN stamp");
+    assert_eq!(err, ControlError::NonFinite { arg: "stamp", index: 0 });
+}
+
+#[test]
+fn the_watchdog_refuses_an_encoder_jump_the_rates_do_not_explain() {
+    let (model, motion) = load("trajectories/chair_to_stand.mcap");
+    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let k = &motion.domains[0].knots[3];
+    let frame = |t: f64, dq: f64| {
+        let mut s = sensors(k, true);
+        s.stamp = t;
+        s.q[9] += dq;
+        s
+    };
+    let t0 = k.t;
+    let held = ctrl.step(&frame(t0, 0.0), t0).expect("first").u;
+    let err = ctrl.step(&frame(t0 + 1e-3, 0.05), t0 + 1e-3).expect_err("a 0.05 rad jump in 1 ms");
+    match err {
+        ControlError::InconsistentSensors { check: "encoder", index: 9, value } => {
+            assert!((value - 0.05).abs() < 0.01, "residual {value}")
+        }
+        e => panic!("expected the encoder check, got {e}"),
+    }
+    assert_safe(&ctrl, err, &held, "encoder");
+    // The new position holds still: consistent with the (small) rates again.
+    ctrl.step(&frame(t0 + 2e-3, 0.05), t0 + 2e-3).expect("consistent again");
+    // A 0.01 rad step is within the residual allowed (0.02 rad).
+    ctrl.step(&frame(t0 + 3e-3, 0.06), t0 + 3e-3).expect("small step");
+    // Frames further apart than the pair window are not compared.
+    ctrl.step(&frame(t0 + 10e-3, 0.2), t0 + 10e-3).expect("not a pair");
+}
+
+#[test]
+fn the_watchdog_finds_a_dead_foot_where_the_sitting_guard_relies_on_it() {
+    let (model, motion) = load("trajectories/chair_to_stand.mcap");
+    let k = &motion.domains[0].knots[3];
+    assert!(k.wrench[2] > 150.0 && k.wrench[8] > 150.0, "the knot loads both feet: {:?}", &k.wrench[..12]);
+    let settings = ControllerSettings::default();
+    let ticks = settings.watchdog.dead_foot_ticks as usize;
+    let frame = |j: usize, seat: Option<f64>, dead: bool| {
+        let t = k.t + j as f64 * 1e-3;
+        let mut s = sensors(k, true);
+        (s.stamp, s.seat_force) = (t, seat);
+        if dead {
+            s.foot_forces[0] = [0.0; 4];
+        }
+        (s, t)
+    };
+    // Sitting without a seat sensor: the chair estimate rests on the feet.
+    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    let (s, t) = frame(0, None, false);
+    ctrl.step(&s, t).expect("healthy");
+    for j in 1..ticks {
+        let (s, t) = frame(j, None, true);
+        let c = ctrl.step(&s, t).unwrap_or_else(|e| panic!("tick {j} of the dead foot: {e}"));
+        assert_eq!(c.fault, None, "tick {j}: not dead yet");
+    }
+    // Dead for the watchdog's ticks: reported, and the controller goes on (a degradation: the
+    // sitting guard takes the solution's chair force instead of the sensors' estimate).
+    for j in ticks..ticks + 3 {
+        let (s, t) = frame(j, None, true);
+        let last_solution_chair = ctrl.command().gamma[14];
+        let c = *ctrl.step(&s, t).unwrap_or_else(|e| panic!("tick {j}: a dead foot is not an error: {e}"));
+        match c.fault {
+            Some(ControlError::InconsistentSensors { check: "foot", index: 0, value }) => {
+                assert!(value > 100.0, "{value}")
+            }
+            f => panic!("tick {j}: expected the foot check, got {f:?}"),
+        }
+        assert_ne!(c.fallback, Fallback::Hold, "the state feedback goes on");
+        assert_eq!(c.chair_force_n, last_solution_chair, "the guard's chair force is the solution's");
+        assert!(c.u.iter().zip(TABLE8_TORQUE_MAX_NM).all(|(u, m)| u.is_finite() && u.abs() <= m));
+    }
+    // The foot recovers: no fault.
+    let (s, t) = frame(ticks + 3, None, false);
+    assert_eq!(ctrl.step(&s, t).expect("recovered").fault, None);
+    // A seat sensor makes the feet irrelevant to the guard: no fault.
+    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    for j in 0..=2 * ticks {
+        let (s, t) = frame(j, Some(k.wrench[14]), j > 0);
+        ctrl.step(&s, t).unwrap_or_else(|e| panic!("with a seat sensor, tick {j}: {e}"));
+    }
+    // Standing, the foot forces steer nothing: no fault either.
+    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    let mut last = None;
+    for (_, sitting, k) in knots(&motion) {
+        ctrl.step(&sensors(k, sitting), k.t).expect("replay");
+        if ctrl.phase() == Phase::Stand2 {
+            last = Some(k);
+            break;
+        }
+    }
+    let k = last.expect("the replay reaches stand 2");
+    for j in 1..=2 * ticks {
+        let t = k.t + j as f64 * 1e-3;
+        let mut s = sensors(k, false);
+        (s.stamp, s.seat_force) = (t, None);
+        s.foot_forces[0] = [0.0; 4];
+        ctrl.step(&s, t).unwrap_or_else(|e| panic!("standing, tick {j}: {e}"));
+    }
 }
 
 #[test]

@@ -22,6 +22,11 @@
 //! knots and rebuilt when a case has moved it on. The random sensors thus also drive the stage
 //! switches. The seeds are fixed, so a run is reproducible.
 //!
+//! The watchdog is off here (`WatchdogSettings::enabled = false`): its rules compare a frame with
+//! the previous ones (stamps in order, encoders against their rates), and these cases jump
+//! between unrelated states on purpose. `tests/controller.rs` tests the watchdog's rules; every
+//! frame here is stamped at its tick's time (before a corruption of t).
+//!
 //! The default run is a few hundred cases per strategy (`EXO_PROPTEST_CASES` overrides it); the
 //! `--ignored` test runs more than 10^6 states (figures in docs/reliability.md):
 //! `cargo test --release -p exo-control --test controller_properties -- --ignored --nocapture`.
@@ -33,8 +38,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use exo_control::controller::{
-    Command, ControlError, Controller, ControllerSettings, Fallback, Phase, Sensors, SENSOR_JOINT_MARGIN_RAD,
-    SENSOR_MAX_FORCE_N, SENSOR_MAX_RATE, TABLE8_TORQUE_MAX_NM,
+    Command, ControlError, Controller, ControllerSettings, Fallback, Phase, Sensors, WatchdogSettings,
+    SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N, SENSOR_MAX_RATE, TABLE8_TORQUE_MAX_NM,
 };
 use exo_control::motion::{Domain, Knot, Motion};
 use exo_dynamics::urdf::Base;
@@ -204,7 +209,7 @@ fn nominal_tick(d: &Domain, k: &Knot, soles: &[[(f64, f64); 4]; 2]) -> Nominal {
 
 impl Nominal {
     fn sensors(&self) -> Sensors {
-        Sensors { q: self.q, qdot: self.qdot, foot_forces: self.feet, seat_force: Some(self.chair) }
+        Sensors { q: self.q, qdot: self.qdot, foot_forces: self.feet, seat_force: Some(self.chair), stamp: self.t }
     }
 }
 
@@ -387,11 +392,13 @@ fn realise(bench: &Bench, k: &Nominal, j: usize, tick: &Tick) -> (Sensors, f64) 
                 qdot: d.qdot.map(|r| 20.0 * r),
                 foot_forces: [[f[0], f[1], f[2], f[3]], [f[4], f[5], f[6], f[7]]],
                 seat_force: d.seat.map(|r| 5000.0 * r),
+                stamp: 0.0,
             };
             let (t0, t1) = bench.t_span;
             (s, t0 - 0.5 + (t1 - t0 + 1.0) * 0.5 * (d.t + 1.0) + tj)
         }
     };
+    s.stamp = t;
     for c in &tick.corruptions {
         let backwards = c.value == HOSTILE.len();
         let v = HOSTILE.get(c.value).copied().unwrap_or(-1.0);
@@ -616,9 +623,17 @@ fn report(strategy: Kind, stats: &Stats, rebuilds: usize, secs: f64) {
     );
 }
 
+/// The default settings without the watchdog (module docs).
+fn settings() -> ControllerSettings {
+    ControllerSettings {
+        watchdog: WatchdogSettings { enabled: false, ..WatchdogSettings::default() },
+        ..Default::default()
+    }
+}
+
 fn property(strategy: Kind) {
     let start = Instant::now();
-    let settings = ControllerSettings::default();
+    let settings = settings();
     assert_eq!(settings.domain.torque_max_nm, TABLE8_TORQUE_MAX_NM);
     let (stats, rebuilds) = run(strategy, default_cases(), 1, settings);
     report(strategy, &stats, rebuilds, start.elapsed().as_secs_f64());
@@ -667,7 +682,7 @@ fn a_million_states() {
                         let job = queue.lock().expect("queue").pop();
                         let Some((strategy, n, seed)) = job else { break };
                         let t0 = Instant::now();
-                        let (stats, rebuilds) = run(strategy, n, seed, ControllerSettings::default());
+                        let (stats, rebuilds) = run(strategy, n, seed, settings());
                         out.push((strategy, stats, rebuilds, t0.elapsed().as_secs_f64()));
                     }
                     out

@@ -41,12 +41,23 @@ fn check(file: &str) {
             let seat = Some(if sitting { k.wrench[14] } else { 0.0 });
             ticks.push((
                 k.t,
-                Sensors { q: k.q, qdot: k.qdot, foot_forces: [[feet[0]; 4], [feet[1]; 4]], seat_force: seat },
+                Sensors {
+                    q: k.q,
+                    qdot: k.qdot,
+                    foot_forces: [[feet[0]; 4], [feet[1]; 4]],
+                    seat_force: seat,
+                    stamp: k.t,
+                },
             ));
         }
     }
     let (t_end, last) = *ticks.last().expect("knots");
-    ticks.extend((1..=200).map(|j| (t_end + j as f64 * 1e-3, last)));
+    ticks.extend((1..=200).map(|j| {
+        let t = t_end + j as f64 * 1e-3;
+        let mut s = last;
+        s.stamp = t;
+        (t, s)
+    }));
     let mut started: HashSet<(Phase, bool)> = HashSet::new();
     let mut reached_sp = false;
     for (t, s) in &ticks {

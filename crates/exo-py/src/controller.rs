@@ -122,7 +122,9 @@ impl Controller {
     ///   (8,): `[right, left]`, corners front-left, front-right, rear-left, rear-right;
     /// - `t`: time, s;
     /// - `seat_force`: the seat sensor's vertical force, N, when fitted (else the chair force is
-    ///   estimated from the feet).
+    ///   estimated from the feet);
+    /// - `stamp`: when the readings were taken, s, on `t`'s clock (default `t`): the watchdog
+    ///   refuses a frame more than 2.5 ms old or out of order.
     ///
     /// Returns a dict: `t`; `u` (12, joint torques, N m, always finite and within the torque
     /// bounds); `zeta` (3, the user force the controller expects, torso axes, N); `phase`
@@ -135,10 +137,13 @@ impl Controller {
     ///
     /// A wrong shape raises ValueError before the tick (the controller is left as it was). A
     /// NaN or infinite entry or a sensor reading out of range (a joint far outside its limits,
-    /// a rate or force too large to be real) raises ValueError, and a failure of the model
+    /// a rate or force too large to be real), a stale frame or inconsistent readings (the
+    /// watchdog: encoders jumping past their rates, a foot reading nothing while the sitting
+    /// guard relies on it) raise ValueError, and a failure of the model
     /// terms exo.ControlError, after the controller has switched to its safe command (the last
     /// torques, clamped; `fallback` `hold`, `fault` the message), which `command` returns.
-    #[pyo3(signature = (q, qdot, foot_forces, t, seat_force = None))]
+    #[pyo3(signature = (q, qdot, foot_forces, t, seat_force = None, stamp = None))]
+    #[allow(clippy::too_many_arguments)] // the Python signature: one argument a sensor
     fn step<'py>(
         &mut self,
         py: Python<'py>,
@@ -147,6 +152,7 @@ impl Controller {
         foot_forces: ArrayLike<'py>,
         t: f64,
         seat_force: Option<f64>,
+        stamp: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let q = fixed::<18>("q", &q, None)?;
         let qdot = fixed::<18>("qdot", &qdot, None)?;
@@ -154,7 +160,7 @@ impl Controller {
         let mut foot_forces = [[0.0; 4]; 2];
         foot_forces[0].copy_from_slice(&f[..4]);
         foot_forces[1].copy_from_slice(&f[4..]);
-        let sensors = Sensors { q, qdot, foot_forces, seat_force };
+        let sensors = Sensors { q, qdot, foot_forces, seat_force, stamp: stamp.unwrap_or(t) };
         let inner = &mut self.inner;
         let result = py.detach(move || inner.step(&sensors, t).copied());
         let c = result.map_err(control_err)?;

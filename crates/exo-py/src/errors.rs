@@ -115,6 +115,8 @@ fn control_err_with(e: &RustControlError, message: String) -> PyErr {
         RustControlError::SizeMismatch { .. }
         | RustControlError::NonFinite { .. }
         | RustControlError::SensorOutOfRange { .. }
+        | RustControlError::StaleSensors { .. }
+        | RustControlError::InconsistentSensors { .. }
         | RustControlError::BadSetting { .. }
         | RustControlError::MissingFrame { .. }
         | RustControlError::ModelDof { .. } => PyValueError::new_err(message),

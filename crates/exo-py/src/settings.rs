@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 /// The keyword names, in the order of `default_settings()`.
-pub(crate) const NAMES: [&str; 24] = [
+pub(crate) const NAMES: [&str; 28] = [
     "kp",
     "kd",
     "alpha",
@@ -35,6 +35,10 @@ pub(crate) const NAMES: [&str; 24] = [
     "chair_share_max",
     "stop_phase",
     "reanchor",
+    "watchdog_enabled",
+    "watchdog_max_age_s",
+    "watchdog_max_encoder_residual_rad",
+    "watchdog_dead_foot_ticks",
 ];
 
 /// A finite float, else ValueError naming the setting.
@@ -134,6 +138,18 @@ pub(crate) fn controller_settings(caller: &str, kwargs: Option<&Bound<'_, PyDict
             "sp_joint_bound_dt" => s.sp.joint_bound_dt = positive(name, &v)?,
             "chair_share_max" => s.chair_share_max = finite(name, &v)?,
             "stop_phase" => s.stop_phase = finite(name, &v)?,
+            "watchdog_enabled" => {
+                s.watchdog.enabled =
+                    v.extract().map_err(|_| PyTypeError::new_err("setting watchdog_enabled must be a bool"))?
+            }
+            "watchdog_max_age_s" => s.watchdog.max_age_s = positive(name, &v)?,
+            "watchdog_max_encoder_residual_rad" => s.watchdog.max_encoder_residual_rad = positive(name, &v)?,
+            "watchdog_dead_foot_ticks" => {
+                s.watchdog.dead_foot_ticks =
+                    v.extract::<u32>().ok().filter(|n| *n > 0).ok_or_else(|| {
+                        PyValueError::new_err("setting watchdog_dead_foot_ticks must be an integer >= 1")
+                    })?
+            }
             "reanchor" => {
                 let r: String = v.extract().map_err(|_| PyTypeError::new_err("setting reanchor must be a string"))?;
                 s.reanchor = match r.as_str() {
@@ -184,6 +200,10 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyR
     d.set_item("sp_joint_bound_dt", s.sp.joint_bound_dt)?;
     d.set_item("chair_share_max", s.chair_share_max)?;
     d.set_item("stop_phase", s.stop_phase)?;
+    d.set_item("watchdog_enabled", s.watchdog.enabled)?;
+    d.set_item("watchdog_max_age_s", s.watchdog.max_age_s)?;
+    d.set_item("watchdog_max_encoder_residual_rad", s.watchdog.max_encoder_residual_rad)?;
+    d.set_item("watchdog_dead_foot_ticks", s.watchdog.dead_foot_ticks)?;
     d.set_item(
         "reanchor",
         match s.reanchor {

@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use exo_dynamics::urdf::Base;
 use exo_sim::closed_loop::{simulate as run_closed_loop, Run, RunSettings, Sample};
+use exo_sim::faults::Faults;
 use exo_sim::metrics::{summarize, Summary};
 use exo_sim::plant::ContactSet;
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
@@ -27,6 +28,35 @@ use crate::settings::controller_settings;
 
 fn value_err(e: exo_sim::scenario::ScenarioError) -> PyErr {
     PyValueError::new_err(e.to_string())
+}
+
+/// The `faults` dict of `simulate`: each value parsed by the CLI option's parser.
+fn faults(d: &Bound<'_, PyDict>) -> PyResult<Faults> {
+    let mut f = Faults::default();
+    for (key, value) in d.iter() {
+        let key: String = key.extract()?;
+        let text = value.str()?.to_string();
+        match key.as_str() {
+            "encoders" => f.encoders = Some(Faults::parse_encoders(&text).map_err(value_err)?),
+            "imu_noise" => {
+                let (n, g) = Faults::parse_imu_noise(&text).map_err(value_err)?;
+                (f.imu.noise_deg, f.imu.gyro_noise_deg_s) = (n, g);
+            }
+            "imu_bias" => f.imu.bias_deg = Faults::parse_imu_bias(&text).map_err(value_err)?,
+            "latency" => f.latency_ticks = Faults::parse_latency(&text).map_err(value_err)?,
+            "foot_fault" => f.foot = Some(Faults::parse_foot(&text).map_err(value_err)?),
+            "torque_ripple" => f.torque_ripple = Some(Faults::parse_ripple(&text).map_err(value_err)?),
+            "seed" => {
+                f.seed = value
+                    .extract()
+                    .map_err(|_| PyValueError::new_err(format!("faults: seed {text:?} is not an integer >= 0")))?
+            }
+            _ => return Err(PyValueError::new_err(format!(
+                "faults: unknown key {key:?} (encoders, imu_noise, imu_bias, latency, foot_fault, torque_ripple, seed)"
+            ))),
+        }
+    }
+    Ok(f)
 }
 
 /// `user_force`: a string of the CLI (`nominal`, `zero`, a factor) or a number (the factor).
@@ -83,7 +113,12 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
 /// - `root`: a directory laid out as the repository (`assets/urdf/`, `trajectories/`) to read
 ///   the motions, URDFs and `limits.json` from instead of the data shipped with exo
 ///   (`exo.data_root()`);
-/// - `controller_settings`: a dict of `exo.Controller` settings (default: its defaults).
+/// - `controller_settings`: a dict of `exo.Controller` settings (default: its defaults);
+/// - `faults`: sensor and actuator faults, a dict with the keys of the `exo-sim stand` options
+///   and their string syntax (numbers also accepted): `encoders` (`"N[:HZ]"`, counts a turn
+///   and the rate filter's cutoff, e.g. `"131072:200"`), `imu_noise` (`"DEG[:DEG_S]"`), `imu_bias` (deg on pitch and roll), `latency`
+///   (ticks), `foot_fault` (`"right:stuck@T"`, `"left:dropout@T+D"`), `torque_ripple`
+///   (`"A[@HZ]"`), `seed` (of the noise).
 ///
 /// Returns an `exo.SimulationResult` (`.summary`: the content of the CLI's `summary.json`;
 /// the time series as numpy arrays). Bad strings or values raise ValueError, a missing file
@@ -102,6 +137,7 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
     motion_file = None,
     root = None,
     controller_settings = None,
+    faults = None,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate(
@@ -116,6 +152,7 @@ pub(crate) fn simulate(
     motion_file: Option<PathBuf>,
     root: Option<PathBuf>,
     controller_settings: Option<&Bound<'_, PyDict>>,
+    faults: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<SimulationResult> {
     let user = user.to_str().ok_or_else(|| PyValueError::new_err("user: the path is not valid UTF-8"))?;
     let scenario = Scenario {
@@ -127,6 +164,7 @@ pub(crate) fn simulate(
         spasticity: spasticity.map(Spasticity::parse).transpose().map_err(value_err)?,
         torque_deficiency: torque_deficiency.map(TorqueDeficiency::parse).transpose().map_err(value_err)?,
         duration,
+        faults: faults.map_or(Ok(Faults::default()), self::faults)?,
     };
     scenario.validate().map_err(value_err)?;
     let settings = RunSettings {

@@ -3,10 +3,12 @@
 //!
 //! Per tick of `dt` (default 1 ms):
 //! 1. the sensors of the plant's state: joint encoders, the foot force sensors; the base pose
-//!    and rate are the plant's (an ideal state estimator: IMU orientation and leg kinematics);
+//!    and rate are the plant's (an ideal state estimator: IMU orientation and leg kinematics),
+//!    or, with the scenario's sensor faults, what [`crate::faults::SensorPath`] reads;
 //! 2. the controller's command ([`exo_control::controller::Controller::step`]); on a sensor
-//!    fault its safe command;
-//! 3. the perturbations: the motors deliver `factor * u` (torque deficiency), the knees get
+//!    fault (or one its watchdog finds) its safe command;
+//! 3. the perturbations: the motors deliver `factor * u` (torque deficiency, then the torque
+//!    ripple of the faults), the knees get
 //!    the spasticity torque, the user's arms exert `scale * zeta*(t)`, the optimal user force
 //!    of the domain being tracked (zero while stopping);
 //! 4. the plant steps (RK4 substeps, the chair lift-off located in time) and the sample is
@@ -15,13 +17,14 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase, Sensors};
+use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase};
 use exo_control::qp::QpStatus;
 use exo_control::{Motion, MotionError};
 use exo_dynamics::urdf::{Base, UrdfError};
 use exo_dynamics::{center_of_mass, frame_placement, Data, Model};
 use nalgebra::Vector3;
 
+use crate::faults::{Faults, SensorPath};
 use crate::initial::{seated_pose, InitialError};
 use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantError, PlantSettings, Violations, GAMMA_LEN};
 use crate::scenario::{Scenario, ScenarioError, SETTLE_S};
@@ -110,6 +113,8 @@ pub struct Run {
     /// that diverged, e.g. a singular mass matrix after a collapse). The run up to there is
     /// kept and judged; `None`: it ran to the end.
     pub stopped: Option<String>,
+    /// The first fault the controller reported: `at t = ... s: message`.
+    pub first_fault: Option<String>,
 }
 
 /// Why a run could not be made.
@@ -191,8 +196,11 @@ pub fn simulate(
         factors: scenario.torque_deficiency.map_or([1.0; 12], |d| d.factors()),
         spasticity: scenario.spasticity.map_or([0.0; 12], |s| s.joint_torque()),
         scale: scenario.user_force.scale(),
+        faults: scenario.faults,
     };
     let mut lp = Loop {
+        sensing: SensorPath::new(&plant_model, scenario.faults)?,
+        first_fault: None,
         geometry: Geometry::new(&plant_model)?,
         plant,
         ctrl,
@@ -228,6 +236,7 @@ pub fn simulate(
         max_drift_m: lp.max_drift,
         wall_s,
         stopped,
+        first_fault: lp.first_fault,
     })
 }
 
@@ -237,12 +246,15 @@ struct Perturbation {
     factors: [f64; 12],
     spasticity: [f64; 12],
     scale: f64,
+    faults: Faults,
 }
 
 /// The loop's state across ticks.
 struct Loop<'a> {
     plant: Plant,
     ctrl: Controller,
+    sensing: SensorPath,
+    first_fault: Option<String>,
     geometry: Geometry,
     plant_model: &'a Model,
     perturbation: Perturbation,
@@ -254,15 +266,30 @@ struct Loop<'a> {
 impl Loop<'_> {
     /// One tick: sensors, controller, perturbations, plant step; its sample appended.
     fn tick(&mut self) -> Result<(), SimError> {
-        let Loop { plant, ctrl, geometry, plant_model, perturbation, samples, lift_off, max_drift } = self;
-        let Perturbation { factors, spasticity, scale } = *perturbation;
+        let Loop {
+            plant,
+            ctrl,
+            sensing,
+            first_fault,
+            geometry,
+            plant_model,
+            perturbation,
+            samples,
+            lift_off,
+            max_drift,
+        } = self;
+        let Perturbation { factors, spasticity, scale, faults } = *perturbation;
         let t = plant.t();
-        let s = plant.sensors()?;
-        let mut sensors =
-            Sensors { q: [0.0; 18], qdot: [0.0; 18], foot_forces: [s.feet.right, s.feet.left], seat_force: None };
-        sensors.q.copy_from_slice(plant.q());
-        sensors.qdot.copy_from_slice(plant.v());
-        let fault = ctrl.step(&sensors, t).is_err();
+        let sensors = sensing.read(plant, plant_model)?;
+        // An error (the safe command) or a degradation the controller reports.
+        let fault = match ctrl.step(&sensors, t) {
+            Ok(c) => c.fault,
+            Err(e) => Some(e),
+        };
+        if let Some(e) = fault {
+            first_fault.get_or_insert_with(|| format!("at t = {t:.3} s: {e}"));
+        }
+        let fault = fault.is_some();
         let cmd = *ctrl.command();
         let zeta_star = match cmd.phase {
             Phase::Stopping => [0.0; 3],
@@ -273,6 +300,7 @@ impl Loop<'_> {
         for (u, f) in u_applied.iter_mut().zip(factors) {
             *u *= f;
         }
+        faults.ripple(&mut u_applied, t);
         let report = plant.step(&Inputs::new(&u_applied, &zeta_applied).with_joint_torque(&spasticity))?;
         if let Some(l) = report.lift_off {
             *lift_off = Some(l.time);

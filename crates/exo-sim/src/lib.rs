@@ -14,6 +14,7 @@
 #![warn(missing_docs)]
 
 pub mod closed_loop;
+pub mod faults;
 pub mod initial;
 pub mod metrics;
 pub mod model_summary;

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use exo_sim::closed_loop::{simulate, RunSettings};
+use exo_sim::faults::{Encoders, Faults, FootFault, ImuFault, Ripple};
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 #[derive(Parser)]
@@ -24,7 +25,7 @@ enum Command {
     },
     /// Stand the exo-system up from the chair under the controller (closed loop) and write
     /// summary.json, report.md, plots and run.mcap.
-    Stand(StandArgs),
+    Stand(Box<StandArgs>),
     /// The robustness study of the paper (Sections VI-C, VII, VIII) for both motions: write
     /// robustness.json, REPORT.md and plots.
     Robustness(RobustnessArgs),
@@ -74,6 +75,29 @@ struct StandArgs {
     /// Simulated time, s (default: the motion's duration + 1 s).
     #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
+    /// Sensor fault: encoder quantisation, counts a turn (e.g. 131072 = 2^17), optionally :HZ,
+    /// the cutoff of a first-order filter on the rates (default: the raw one-tick difference).
+    #[arg(long, value_parser = Faults::parse_encoders)]
+    encoders: Option<Encoders>,
+    /// Sensor fault: IMU white noise, orientation std deg, optionally :rate std deg/s.
+    #[arg(long, value_parser = Faults::parse_imu_noise)]
+    imu_noise: Option<(f64, f64)>,
+    /// Sensor fault: IMU bias on pitch and roll, deg.
+    #[arg(long, allow_negative_numbers = true, value_parser = Faults::parse_imu_bias)]
+    imu_bias: Option<f64>,
+    /// Sensor fault: the controller gets the frame read this many ticks earlier.
+    #[arg(long, value_parser = Faults::parse_latency)]
+    latency: Option<u32>,
+    /// Sensor fault: a foot's force sensors stuck at zero or dropping out (NaN):
+    /// right|left:stuck[@T] or right|left:dropout[@T][+D] (T s, default 0; D s, default 0.02).
+    #[arg(long, value_parser = Faults::parse_foot)]
+    foot_fault: Option<FootFault>,
+    /// Actuator fault: torque ripple, relative amplitude A, optionally @HZ (default 50 Hz).
+    #[arg(long, value_parser = Faults::parse_ripple)]
+    torque_ripple: Option<Ripple>,
+    /// Seed of the sensor noise.
+    #[arg(long, default_value_t = 0)]
+    fault_seed: u64,
     /// Output directory.
     #[arg(long, default_value = "out/stand")]
     out: PathBuf,
@@ -90,7 +114,7 @@ fn main() -> ExitCode {
                 })
                 .map_err(|e| e.to_string())
         }
-        Command::Stand(args) => stand(args),
+        Command::Stand(args) => stand(*args),
         Command::Robustness(args) => robustness(args),
     };
     match result {
@@ -115,6 +139,18 @@ fn stand(args: StandArgs) -> Result<bool, String> {
         spasticity: args.spasticity,
         torque_deficiency: args.torque_deficiency,
         duration: args.duration,
+        faults: Faults {
+            encoders: args.encoders,
+            imu: ImuFault {
+                noise_deg: args.imu_noise.map_or(0.0, |n| n.0),
+                gyro_noise_deg_s: args.imu_noise.map_or(0.0, |n| n.1),
+                bias_deg: args.imu_bias.unwrap_or(0.0),
+            },
+            latency_ticks: args.latency.unwrap_or(0),
+            foot: args.foot_fault,
+            torque_ripple: args.torque_ripple,
+            seed: args.fault_seed,
+        },
     };
     scenario.validate().map_err(|e| e.to_string())?;
     let bar = indicatif::ProgressBar::new(1000);
@@ -137,6 +173,17 @@ fn stand(args: StandArgs) -> Result<bool, String> {
         summary.motion, summary.user, summary.chair_height_m, summary.duration_s
     );
     print!("{}", exo_sim::outputs::metrics_table(&summary));
+    if let Some(f) = &summary.first_fault {
+        println!("first controller fault {f}");
+    }
+    if run.wall_s > 0.0 {
+        println!(
+            "real-time factor {:.1}x ({:.2} s simulated in {:.2} s)",
+            run.sim_s / run.wall_s,
+            run.sim_s,
+            run.wall_s
+        );
+    }
     println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     println!("{}", exo_sim::outputs::verdict(&summary));
     Ok(summary.success)

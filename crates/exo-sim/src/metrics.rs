@@ -146,6 +146,9 @@ pub struct Summary {
     pub spasticity: Option<String>,
     /// `r_knee:0.15` ... or null.
     pub torque_deficiency: Option<String>,
+    /// The injected sensor and actuator faults (`encoder:131072`, `latency:1`, ...; empty:
+    /// none).
+    pub faults: Vec<String>,
     /// The success rule's verdict.
     pub success: bool,
     /// The criteria that failed (empty on success).
@@ -174,8 +177,6 @@ pub struct Summary {
     pub lift_off_s: Option<f64>,
     /// Largest contact drift at a tick's end, m.
     pub max_constraint_drift_m: f64,
-    /// Simulated seconds per wall-clock second.
-    pub realtime_factor: f64,
     /// Simulated time, s.
     pub duration_s: f64,
     /// CoM height at the end, m.
@@ -185,6 +186,9 @@ pub struct Summary {
     /// Why the simulation stopped early (the plant's dynamics failed on a diverged state), or
     /// null.
     pub stopped: Option<String>,
+    /// The first fault the controller reported (a sensor check or its watchdog), with its
+    /// time, or null; `qp.sensor_faults` counts the ticks.
+    pub first_fault: Option<String>,
 }
 
 /// Why the metrics could not be computed.
@@ -346,6 +350,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         user_force: sc.user_force.name(),
         spasticity: sc.spasticity.map(|s| s.name()),
         torque_deficiency: sc.torque_deficiency.map(|d| d.name()),
+        faults: sc.faults.names(),
         success: failures.is_empty(),
         failures,
         domains,
@@ -360,11 +365,11 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         qp,
         lift_off_s: run.lift_off,
         max_constraint_drift_m: run.max_drift_m,
-        realtime_factor: if run.wall_s > 0.0 { run.sim_s / run.wall_s } else { f64::INFINITY },
         duration_s: run.sim_s,
         final_com_height_m: final_com,
         nominal_final_com_height_m: nominal_final,
         stopped: run.stopped.clone(),
+        first_fault: run.first_fault.clone(),
     })
 }
 

@@ -104,7 +104,7 @@ pub fn metrics_table(s: &Summary) -> String {
             format!("{:.3} m", s.final_com_height_m),
             format!("nominal {:.3}", s.nominal_final_com_height_m),
         ),
-        ("real-time factor".into(), format!("{:.1}x", s.realtime_factor), "-".into()),
+        ("controller faults (ticks)".into(), format!("{}", s.qp.sensor_faults), "0".into()),
     ];
     let w0 = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
     let w1 = rows.iter().map(|r| r.1.len()).max().unwrap_or(0);

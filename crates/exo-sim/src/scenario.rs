@@ -5,6 +5,8 @@ use std::path::{Path, PathBuf};
 
 use exo_dynamics::EXO_JOINT_ORDER;
 
+use crate::faults::Faults;
+
 /// The two nominal motions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum MotionChoice {
@@ -284,6 +286,8 @@ pub struct Scenario {
     pub torque_deficiency: Option<TorqueDeficiency>,
     /// Simulated time, s (`None`: the motion's duration plus [`SETTLE_S`]).
     pub duration: Option<f64>,
+    /// Sensor and actuator faults (none by default).
+    pub faults: Faults,
 }
 
 /// Default time simulated past the motion's duration (the SP controller settling), s.
@@ -301,6 +305,7 @@ impl Default for Scenario {
             spasticity: None,
             torque_deficiency: None,
             duration: None,
+            faults: Faults::default(),
         }
     }
 }

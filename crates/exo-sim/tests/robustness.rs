@@ -27,10 +27,11 @@ fn study() -> &'static Study {
 #[test]
 fn every_reduced_case_runs_once_and_lands_in_the_json() {
     let s = study();
-    // Per motion: user1, two heights, zero force, right spasticity, knee deficiency, and
-    // Section VIII at 0.62 m (lit1, ours under the baseline, ours under SU = Table 3's 0.62 m).
-    assert_eq!(s.runs.len(), 2 * 9);
-    assert_eq!(s.simulated, 2 * 9);
+    // Per motion: user1, two heights, zero force, right spasticity, knee deficiency,
+    // Section VIII at 0.62 m (lit1, ours under the baseline, ours under SU = Table 3's 0.62 m),
+    // and two faults (one tick of latency, the right foot's sensors stuck at zero).
+    assert_eq!(s.runs.len(), 2 * 11);
+    assert_eq!(s.simulated, 2 * 11);
     let j = json(s);
     for motion in ["chair-to-stand", "chair-to-crouch-to-stand"] {
         for (test, case) in [
@@ -42,6 +43,8 @@ fn every_reduced_case_runs_once_and_lands_in_the_json() {
             ("baseline", "lit1/0.62"),
             ("baseline", "ours/0.62"),
             ("baseline", "ours_su/0.62"),
+            ("sensor_faults", "latency_1_tick"),
+            ("sensor_faults", "right_foot_stuck"),
         ] {
             let summary = &j["runs"][test][motion][case];
             assert!(summary["success"].is_boolean(), "{test}/{motion}/{case}: {summary}");
@@ -96,6 +99,24 @@ fn the_baseline_controller_violates_the_contacts_where_su_does_not() {
 }
 
 #[test]
+fn the_controller_survives_latency_and_a_dead_foot_and_reports_the_foot() {
+    let s = study();
+    for m in [MotionChoice::ChairToStand, MotionChoice::ChairToCrouchToStand] {
+        let case = |key: &str| &s.case(m, Test::SensorFaults, key).expect(key).summary;
+        let late = case("latency_1_tick");
+        assert!(late.success && late.qp.sensor_faults == 0, "{}: {:?}", m.name(), late.failures);
+        let dead = case("right_foot_stuck");
+        assert!(dead.success, "{}: {:?}", m.name(), dead.failures);
+        assert!(
+            dead.first_fault.as_deref().is_some_and(|f| f.contains("foot check, index 0")),
+            "{:?}",
+            dead.first_fault
+        );
+        assert_eq!(dead.faults, ["foot:right:stuck@0"]);
+    }
+}
+
+#[test]
 fn one_substep_gives_the_summary_of_four() {
     // User 1 on chair-to-stand: the most violent case (pitch acceleration in the thousands).
     let root = root();
@@ -130,9 +151,13 @@ fn the_report_and_its_files_are_written() {
     let dir = std::env::temp_dir().join(format!("exo-robustness-{}", std::process::id()));
     let files = study().write(&dir, &root()).expect("write");
     let report = std::fs::read_to_string(dir.join("REPORT.md")).expect("REPORT.md");
-    for heading in
-        ["## The paper's conclusions on our model", "## Table 2: users", "## Section VIII", "## Section VI-C"]
-    {
+    for heading in [
+        "## The paper's conclusions on our model",
+        "## Table 2: users",
+        "## Section VIII",
+        "## Sensor and actuator faults (not in the paper)",
+        "## Section VI-C",
+    ] {
         assert!(report.contains(heading), "{heading}");
     }
     let text = std::fs::read_to_string(dir.join("robustness.json")).expect("json");
@@ -142,17 +167,15 @@ fn the_report_and_its_files_are_written() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A summary as JSON without its one wall-clock field.
+/// A summary as JSON (every field: none depends on the wall clock).
 fn deterministic(summary: &exo_sim::metrics::Summary) -> serde_json::Value {
-    let mut v = serde_json::to_value(summary).expect("json");
-    v.as_object_mut().expect("object").remove("realtime_factor");
-    v
+    serde_json::to_value(summary).expect("json")
 }
 
 #[test]
 fn the_study_is_bit_identical_across_thread_counts() {
     // The chair-to-stand half of the shared (2-thread) study again on one thread: every
-    // summary (all but the wall-clock real-time factor) is identical to the bit.
+    // summary is identical to the bit.
     let options = StudyOptions {
         motions: vec![MotionChoice::ChairToStand],
         selection: Selection::Reduced,

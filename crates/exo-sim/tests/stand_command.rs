@@ -25,6 +25,65 @@ fn bad_input_is_refused_with_a_message() {
     refused(&["stand", "--torque-deficiency", "r_elbow"], "joint names");
     refused(&["stand", "--motion-file", "no/such/motion.mcap"], "no/such/motion.mcap");
     refused(&["stand", "--user", "no/such/model.urdf"], "no/such/model.urdf");
+    refused(&["stand", "--encoders", "8"], "--encoders");
+    refused(&["stand", "--imu-noise", "0.1:-1"], "--imu-noise");
+    refused(&["stand", "--latency", "1000"], "--latency");
+    refused(&["stand", "--foot-fault", "middle:stuck"], "right|left");
+    refused(&["stand", "--torque-ripple", "1.5"], "--torque-ripple");
+}
+
+#[test]
+fn faults_are_options_and_the_summary_repeats_to_the_byte() {
+    let dirs: Vec<PathBuf> =
+        (0..2).map(|k| std::env::temp_dir().join(format!("exo-faults-{}-{k}", std::process::id()))).collect();
+    let summaries: Vec<String> = dirs
+        .iter()
+        .map(|dir| {
+            let out = exo_sim(&[
+                "stand",
+                "--duration",
+                "0.2",
+                "--encoders",
+                "131072:200",
+                "--imu-noise",
+                "0.05:0.2",
+                "--imu-bias",
+                "0.5",
+                "--latency",
+                "1",
+                "--foot-fault",
+                "right:dropout@0.05+0.01",
+                "--torque-ripple",
+                "0.05@50",
+                "--fault-seed",
+                "3",
+                "--out",
+                dir.to_str().expect("utf-8 path"),
+            ]);
+            assert_eq!(out.status.code(), Some(3), "{}", String::from_utf8_lossy(&out.stderr));
+            std::fs::read_to_string(dir.join("summary.json")).expect("summary.json")
+        })
+        .collect();
+    assert_eq!(summaries[0], summaries[1], "summary.json differs between two runs");
+    let s: serde_json::Value = serde_json::from_str(&summaries[0]).expect("json");
+    let faults: Vec<&str> = s["faults"].as_array().expect("faults").iter().filter_map(|f| f.as_str()).collect();
+    assert_eq!(
+        faults,
+        [
+            "encoders:131072:200",
+            "imu-noise:0.05:0.2",
+            "imu-bias:0.5",
+            "latency:1",
+            "foot:right:dropout@0.05+0.01",
+            "torque-ripple:0.05@50"
+        ]
+    );
+    // The dropout's 10 frames, one tick late.
+    assert_eq!(s["qp"]["sensor_faults"], 10);
+    assert!(s["first_fault"].as_str().is_some_and(|f| f.starts_with("at t = 0.051 s")), "{}", s["first_fault"]);
+    for dir in dirs {
+        let _ = std::fs::remove_dir_all(dir);
+    }
 }
 
 #[test]
@@ -52,7 +111,8 @@ fn a_short_run_writes_every_output() {
         "max_user_force_n",
         "violations",
         "qp",
-        "realtime_factor",
+        "faults",
+        "first_fault",
         "final_com_height_m",
     ] {
         assert!(s.get(key).is_some(), "summary.json lacks {key}");

@@ -39,6 +39,27 @@ pub enum ControlError {
         /// The value read.
         value: f64,
     },
+    /// The sensor frame is stale: stamped more than the watchdog's age limit before the tick,
+    /// after it, or before the previous frame (out of order).
+    #[error("sensor frame stamped {stamp} s is stale or out of order at t = {t} s")]
+    StaleSensors {
+        /// When the readings were taken, s.
+        stamp: f64,
+        /// The tick's time, s.
+        t: f64,
+    },
+    /// The watchdog found readings that contradict each other: `"encoder"` (q index `index`
+    /// moved by `value` rad more than its rates explain) or `"foot"` (foot `index`, 0 right,
+    /// 1 left, reads nothing while the controller's solution puts `value` N on it).
+    #[error("inconsistent sensors: {check} check, index {index}, value {value}")]
+    InconsistentSensors {
+        /// Which check: `"encoder"` or `"foot"`.
+        check: &'static str,
+        /// The q index (encoder) or the foot (0 right, 1 left).
+        index: usize,
+        /// The unexplained motion, rad, or the expected foot force, N.
+        value: f64,
+    },
     /// The model lacks a frame the controller needs (`r_sole`, `l_sole`, `sitting_point`,
     /// `torso_top`), or is not the 18-coordinate exo model.
     #[error("the model has no frame `{name}`")]

@@ -1,5 +1,6 @@
 //! Which outputs the SU stages track: the motion file's virtual constraints (ours, Section
 //! IV-C) or the literature's objectives of eq. 36, whose desired evolution is fitted here.
+#![deny(clippy::indexing_slicing)]
 
 use exo_dynamics::{Data, Model};
 use nalgebra::{DMatrix, DVector};
@@ -50,12 +51,12 @@ pub fn fit_outputs(model: &Model, domain: &Domain, set: &OutputSet) -> Result<Be
     let mut values = DMatrix::zeros(n, ny);
     for (i, k) in domain.knots.iter().enumerate() {
         let s = ((k.t - t0) / duration).clamp(0.0, 1.0);
-        for j in 0..=degree {
-            basis[(i, j)] = binomial(degree, j) * s.powi(j as i32) * (1.0 - s).powi((degree - j) as i32);
+        for (j, b) in basis.row_mut(i).iter_mut().enumerate() {
+            *b = binomial(degree, j) * s.powi(j as i32) * (1.0 - s).powi((degree - j) as i32);
         }
         set.evaluate(model, &mut data, &k.q, &k.qdot, &mut terms)?;
-        for (r, h) in terms.h().iter().enumerate() {
-            values[(i, r)] = *h;
+        for (v, h) in values.row_mut(i).iter_mut().zip(terms.h().iter()) {
+            *v = *h;
         }
     }
     let svd = basis.svd(true, true);

@@ -31,6 +31,10 @@
 //! than [`SENSOR_JOINT_MARGIN_RAD`] outside its limits, a rate above [`SENSOR_MAX_RATE`], a force
 //! above [`SENSOR_MAX_FORCE_N`] in magnitude) is a typed error, and the command becomes the safe
 //! one: the last torques, clamped to the bounds ([`Fallback::Hold`]), with the fault recorded.
+//! The [`super::watchdog`] then refuses, the same way, a frame that is stale (its `stamp` too old
+//! or out of order) or inconsistent (encoders jumping past their rates, a foot reading nothing
+//! while the sitting guard relies on it; that one degrades the guard instead of stopping).
+#![deny(clippy::indexing_slicing)]
 
 use exo_dynamics::Model;
 
@@ -39,6 +43,7 @@ use super::domain::{DomainCommand, DomainController, DomainSettings, Fallback, S
 use super::elimination::{NC_MAX, NU, NV};
 use super::error::ControlError;
 use super::objectives::{fit_outputs, Objectives};
+use super::watchdog::{Frame, Watchdog, WatchdogSettings};
 use crate::bezier::Reanchor;
 use crate::motion::{Domain, Guard, Motion, ZmpPolygon};
 use crate::outputs::MAX_OUTPUTS;
@@ -92,6 +97,9 @@ pub struct Sensors {
     pub foot_forces: [[f64; 4]; 2],
     /// The seat's vertical force, N, when a seat sensor is fitted.
     pub seat_force: Option<f64>,
+    /// When the readings were taken, s, on the clock of `step`'s `t` (the sensor bus's time
+    /// stamp): the watchdog refuses a frame older than [`WatchdogSettings::max_age_s`].
+    pub stamp: f64,
 }
 
 /// Settings of a [`Controller`], with documented defaults.
@@ -113,6 +121,8 @@ pub struct ControllerSettings {
     /// literature's (eq. 36) their Bezier is fitted to the motion's knots ([`fit_outputs`]); SP
     /// keeps its set point.
     pub objectives: Objectives,
+    /// The sensor watchdog's thresholds ([`super::watchdog`]).
+    pub watchdog: WatchdogSettings,
 }
 
 impl Default for ControllerSettings {
@@ -124,6 +134,7 @@ impl Default for ControllerSettings {
             stop_phase: 0.95,
             reanchor: Reanchor::default(),
             objectives: Objectives::default(),
+            watchdog: WatchdogSettings::default(),
         }
     }
 }
@@ -161,7 +172,9 @@ pub struct Command {
     pub zmp: [f64; 2],
     /// The chair force used by the sitting guard, N (seat sensor or estimate).
     pub chair_force_n: f64,
-    /// A fault found this tick, sensor or model (the command is then the safe one).
+    /// A fault found this tick: after an error of `step` (sensor or model) the command is the
+    /// safe one; with `Ok`, a degradation the controller works around (a dead foot sensor while
+    /// sitting: [`super::watchdog`]).
     pub fault: Option<ControlError>,
 }
 
@@ -194,6 +207,7 @@ pub struct Controller {
     feet: HalfPlanes,
     joint_limits: [(f64, f64); NU],
     torque_max: [f64; NU],
+    watchdog: Watchdog,
     command: Command,
 }
 
@@ -214,6 +228,7 @@ impl Controller {
         if !(settings.stop_phase.is_finite() && settings.stop_phase > 0.0 && settings.stop_phase <= 1.0) {
             return Err(ControlError::BadSetting { field: "stop_phase" });
         }
+        settings.watchdog.validate()?;
         let last = motion.domains.last().ok_or(ControlError::NoKnots)?;
         let target = last.knots.last().ok_or(ControlError::NoKnots)?;
         let ds = &settings.domain;
@@ -309,6 +324,7 @@ impl Controller {
             feet,
             joint_limits,
             torque_max: ds.torque_max_nm,
+            watchdog: Watchdog::new(settings.watchdog),
             command,
         })
     }
@@ -332,6 +348,16 @@ impl Controller {
     /// The tick of [`Controller::step`]; on success `self.command` is its command.
     fn tick(&mut self, sensors: &Sensors, t: f64) -> Result<(), ControlError> {
         self.check(sensors, t)?;
+        let sitting_on_feet = sensors.seat_force.is_none() && self.phase() == Phase::Sitting;
+        let frame = Frame {
+            stamp: sensors.stamp,
+            q: &sensors.q,
+            qdot: &sensors.qdot,
+            foot_forces: &sensors.foot_forces,
+            // The solution's feet Fz (Gamma: right foot 0..6, left 6..12, world z at 2).
+            expected_feet_fz: (sitting_on_feet && self.started).then(|| feet_fz(&self.command.gamma)),
+        };
+        let degraded = self.watchdog.check(&frame, t)?;
         let (q, qdot) = (&sensors.q, &sensors.qdot);
         if !self.started {
             if let Some(first) = self.stages.first_mut() {
@@ -339,7 +365,11 @@ impl Controller {
             }
             self.started = true;
         }
-        let chair = self.chair_force(sensors);
+        // A dead foot: the guard takes the chair force of the last solution (watchdog docs).
+        let chair = match degraded {
+            Some(_) => self.command.gamma.get(14).copied().unwrap_or(f64::NAN),
+            None => self.chair_force(sensors),
+        };
         if self.stage < self.stages.len() && self.exit_reached(t, chair) {
             self.advance(t, q, qdot)?;
         }
@@ -352,6 +382,7 @@ impl Controller {
         // A model failure at this state (a singular D, say) gives the safe command too.
         let d = *dc.step(t, q, qdot)?;
         self.command = command_of(&d, t, phase, domain, t_bez, ny, chair);
+        self.command.fault = degraded;
         Ok(())
     }
 
@@ -443,17 +474,17 @@ impl Controller {
         finite("q", &s.q)?;
         finite("qdot", &s.qdot)?;
         finite("foot_forces", s.foot_forces.as_flattened())?;
+        finite("stamp", &[s.stamp])?;
         if let Some(f) = s.seat_force {
             finite("seat_force", &[f])?;
         }
-        for (j, &(lo, hi)) in self.joint_limits.iter().enumerate() {
-            let v = s.q[6 + j];
+        for (j, (&(lo, hi), &v)) in self.joint_limits.iter().zip(s.q.iter().skip(6)).enumerate() {
             if v < lo - SENSOR_JOINT_MARGIN_RAD || v > hi + SENSOR_JOINT_MARGIN_RAD {
                 return Err(ControlError::SensorOutOfRange { arg: "q", index: 6 + j, value: v });
             }
         }
-        if let Some(index) = s.qdot.iter().position(|v| v.abs() > SENSOR_MAX_RATE) {
-            return Err(ControlError::SensorOutOfRange { arg: "qdot", index, value: s.qdot[index] });
+        if let Some((index, &value)) = s.qdot.iter().enumerate().find(|(_, v)| v.abs() > SENSOR_MAX_RATE) {
+            return Err(ControlError::SensorOutOfRange { arg: "qdot", index, value });
         }
         let forces = s.foot_forces.as_flattened().iter().chain(s.seat_force.as_ref());
         if let Some((index, &value)) = forces.enumerate().find(|(_, v)| v.abs() > SENSOR_MAX_FORCE_N) {
@@ -466,8 +497,7 @@ impl Controller {
     fn safe_command(&mut self, t: f64, fault: ControlError) {
         let c = &mut self.command;
         c.t = if t.is_finite() { t } else { c.t };
-        for (i, u) in c.u.iter_mut().enumerate() {
-            let m = self.torque_max[i];
+        for (u, &m) in c.u.iter_mut().zip(&self.torque_max) {
             *u = if u.is_finite() { u.clamp(-m, m) } else { 0.0 };
         }
         if !c.zeta.iter().all(|v| v.is_finite()) {
@@ -477,6 +507,13 @@ impl Controller {
         c.iterations = 0;
         c.fault = Some(fault);
     }
+}
+
+/// The feet's vertical forces of a solution's wrenches (Gamma: right foot 0..6, left 6..12,
+/// world z at offset 2).
+fn feet_fz(gamma: &[f64; NC_MAX]) -> [f64; 2] {
+    let fz = |k: usize| gamma.get(6 * k + 2).copied().unwrap_or(0.0);
+    [fz(0), fz(1)]
 }
 
 fn command_of(d: &DomainCommand, t: f64, phase: Phase, domain: usize, t_bez: f64, ny: usize, chair: f64) -> Command {

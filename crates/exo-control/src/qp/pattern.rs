@@ -1,4 +1,5 @@
 //! The fixed shape of a QP: dimensions and the sparsity patterns of P, A_eq and A_in.
+#![deny(clippy::indexing_slicing)]
 
 use super::status::{PatternDefect, QpError};
 
@@ -144,18 +145,28 @@ impl CscLayout {
         let mut colptr = vec![0usize; ncols + 1];
         let mut rowval = Vec::with_capacity(keyed.len());
         let mut slot = vec![0usize; keyed.len()];
+        let mut previous = None;
         for (pos, &(c, r, k)) in keyed.iter().enumerate() {
-            if pos > 0 && keyed[pos - 1].0 == c && keyed[pos - 1].1 == r {
+            if previous == Some((c, r)) {
                 // The later of the two listings is reported.
                 let (matrix, index, row) = locate(blocks, k, r);
                 return Err(bad(matrix, index, (row, c), PatternDefect::Duplicate));
             }
-            colptr[c + 1] += 1;
+            previous = Some((c, r));
+            // (c < ncols and k < keyed.len() by construction of `keyed`.)
+            if let Some(count) = colptr.get_mut(c + 1) {
+                *count += 1;
+            }
             rowval.push(r);
-            slot[k] = pos;
+            if let Some(s) = slot.get_mut(k) {
+                *s = pos;
+            }
         }
-        for c in 0..ncols {
-            colptr[c + 1] += colptr[c];
+        // Counts to offsets (colptr[0] = 0).
+        let mut offset = 0;
+        for c in colptr.iter_mut() {
+            offset += *c;
+            *c = offset;
         }
         Ok(CscLayout { colptr, rowval, slot })
     }

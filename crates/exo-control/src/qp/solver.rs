@@ -1,4 +1,5 @@
 //! [`Qp`]: Clarabel's `DefaultSolver` set up once on a [`QpPattern`], updated in place.
+#![deny(clippy::indexing_slicing)]
 
 use super::pattern::{Block, CscLayout, QpPattern};
 use super::settings::QpSettings;
@@ -200,14 +201,16 @@ impl Qp {
     /// Replaces b_eq. Allocation-free.
     pub fn set_b_eq(&mut self, b_eq: &[f64]) -> Result<(), QpError> {
         check_values("b_eq", b_eq, self.shape.m_eq)?;
-        self.buf.b[..self.shape.m_eq].copy_from_slice(b_eq);
+        let (eq, _) = split_b(&mut self.buf.b, self.shape.m_eq)?;
+        eq.copy_from_slice(b_eq);
         self.push_b()
     }
 
     /// Replaces b_in. Allocation-free.
     pub fn set_b_in(&mut self, b_in: &[f64]) -> Result<(), QpError> {
         check_values("b_in", b_in, self.shape.m_in)?;
-        self.buf.b[self.shape.m_eq..].copy_from_slice(b_in);
+        let (_, ineq) = split_b(&mut self.buf.b, self.shape.m_eq)?;
+        ineq.copy_from_slice(b_in);
         self.push_b()
     }
 
@@ -294,8 +297,11 @@ impl Buffers {
         scatter_into(&mut self.a_csc, eq_slot, data.a_eq);
         scatter_into(&mut self.a_csc, in_slot, data.a_in);
         self.q.copy_from_slice(data.q);
-        self.b[..shape.m_eq].copy_from_slice(data.b_eq);
-        self.b[shape.m_eq..].copy_from_slice(data.b_in);
+        // (b holds m_eq + m_in entries, checked with the data.)
+        if let Ok((eq, ineq)) = split_b(&mut self.b, shape.m_eq) {
+            eq.copy_from_slice(data.b_eq);
+            ineq.copy_from_slice(data.b_in);
+        }
     }
 }
 
@@ -317,15 +323,24 @@ fn check_values(arg: &'static str, values: &[f64], expected: usize) -> Result<()
     if values.len() != expected {
         return Err(QpError::SizeMismatch { arg, expected, got: values.len() });
     }
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(QpError::NonFinite { arg, index, value: values[index] }),
+    match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((index, &value)) => Err(QpError::NonFinite { arg, index, value }),
         None => Ok(()),
     }
 }
 
+/// b's equality and inequality parts.
+fn split_b(b: &mut [f64], m_eq: usize) -> Result<(&mut [f64], &mut [f64]), QpError> {
+    let len = b.len();
+    b.split_at_mut_checked(m_eq).ok_or(QpError::SizeMismatch { arg: "b_eq", expected: len, got: m_eq })
+}
+
+/// Writes `values` at their CSC slots (every slot is inside `csc`: the layout made both).
 fn scatter_into(csc: &mut [f64], slot: &[usize], values: &[f64]) {
     for (&s, &v) in slot.iter().zip(values) {
-        csc[s] = v;
+        if let Some(c) = csc.get_mut(s) {
+            *c = v;
+        }
     }
 }
 

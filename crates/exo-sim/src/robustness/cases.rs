@@ -3,6 +3,7 @@
 
 use serde::Serialize;
 
+use crate::faults::{Encoders, Faults, ImuFault, Ripple};
 use crate::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 /// The chair heights of Table 3, m: 0.45 to 0.75 in 0.01 steps.
@@ -28,12 +29,21 @@ pub enum Test {
     TorqueDeficiency,
     /// Section VIII: the literature's objectives under the baseline controller.
     Baseline,
+    /// Sensor and actuator faults (issue 8; not in the paper).
+    SensorFaults,
 }
 
 impl Test {
     /// Every test, in the report's order.
-    pub const ALL: [Test; 6] =
-        [Test::Users, Test::ChairHeight, Test::ZeroUserForce, Test::Spasticity, Test::TorqueDeficiency, Test::Baseline];
+    pub const ALL: [Test; 7] = [
+        Test::Users,
+        Test::ChairHeight,
+        Test::ZeroUserForce,
+        Test::Spasticity,
+        Test::TorqueDeficiency,
+        Test::Baseline,
+        Test::SensorFaults,
+    ];
 
     /// The key in `robustness.json`.
     pub fn key(self) -> &'static str {
@@ -44,6 +54,7 @@ impl Test {
             Test::Spasticity => "spasticity",
             Test::TorqueDeficiency => "torque_deficiency",
             Test::Baseline => "baseline",
+            Test::SensorFaults => "sensor_faults",
         }
     }
 
@@ -56,6 +67,7 @@ impl Test {
             Test::Spasticity => "Table 5: knee spasticity",
             Test::TorqueDeficiency => "Table 6: torque deficiency",
             Test::Baseline => "Section VIII: the literature's objectives",
+            Test::SensorFaults => "Sensor and actuator faults (not in the paper)",
         }
     }
 }
@@ -196,7 +208,44 @@ pub fn cases(motion: MotionChoice, nominal_height_m: f64, selection: Selection) 
     for (key, scenario) in &variants {
         out.push(su(Test::Baseline, format!("ours_su/{key}"), scenario.clone()));
     }
+
+    for (key, faults) in sensor_faults()? {
+        if !reduced || REDUCED_FAULTS.contains(&key) {
+            out.push(su(Test::SensorFaults, key.to_string(), Scenario { faults, ..base.clone() }));
+        }
+    }
     Ok(out)
+}
+
+/// The fault cases of the reduced selection.
+const REDUCED_FAULTS: [&str; 2] = ["latency_1_tick", "right_foot_stuck"];
+
+/// The sensor and actuator fault cases, by key: encoders of 2^17 counts a turn (the rates the raw
+/// one-tick difference, then through a 200 Hz first-order filter), IMU noise of a good MEMS unit
+/// (0.05 deg, 0.2 deg/s) and ten times worse in orientation (0.5 deg, 1 deg/s), a 1 deg pitch and
+/// roll bias, one tick of latency, the right foot's sensors stuck at zero from the start or
+/// dropping out for 20 ms at 0.5 s, and 5 % torque ripple at 50 Hz.
+pub fn sensor_faults() -> Result<Vec<(&'static str, Faults)>, String> {
+    let none = Faults::default();
+    let imu = |noise_deg, gyro_noise_deg_s, bias_deg| Faults {
+        imu: ImuFault { noise_deg, gyro_noise_deg_s, bias_deg },
+        ..none
+    };
+    let foot = |s: &str| Faults::parse_foot(s).map(|f| Faults { foot: Some(f), ..none }).map_err(|e| e.to_string());
+    Ok(vec![
+        ("encoders_2^17", Faults { encoders: Some(Encoders { counts: 1 << 17, filter_hz: None }), ..none }),
+        (
+            "encoders_2^17_200hz",
+            Faults { encoders: Some(Encoders { counts: 1 << 17, filter_hz: Some(200.0) }), ..none },
+        ),
+        ("imu_noise_0.05deg", imu(0.05, 0.2, 0.0)),
+        ("imu_noise_0.5deg", imu(0.5, 1.0, 0.0)),
+        ("imu_bias_1deg", imu(0.0, 0.0, 1.0)),
+        ("latency_1_tick", Faults { latency_ticks: 1, ..none }),
+        ("right_foot_stuck", foot("right:stuck")?),
+        ("right_foot_dropout", foot("right:dropout@0.5+0.02")?),
+        ("torque_ripple_5pct", Faults { torque_ripple: Some(Ripple { amplitude: 0.05, hz: 50.0 }), ..none }),
+    ])
 }
 
 #[cfg(test)]
@@ -216,7 +265,8 @@ mod tests {
         let at = |k: &str| c.iter().find(|c| c.test == Test::ChairHeight && c.key == k).unwrap();
         assert_eq!(at("0.60").scenario, Scenario::default());
         assert_eq!(at("0.61").scenario.chair_height, Some(0.61));
-        // Table 2: 4, Table 3: 31, Table 4: 1, Table 5: 3, Table 6: 3, Section VIII: 4 x 5.
-        assert_eq!(c.len(), 4 + 31 + 1 + 3 + 3 + 20);
+        // Table 2: 4, Table 3: 31, Table 4: 1, Table 5: 3, Table 6: 3, Section VIII: 4 x 5,
+        // faults: 9.
+        assert_eq!(c.len(), 4 + 31 + 1 + 3 + 3 + 20 + 9);
     }
 }

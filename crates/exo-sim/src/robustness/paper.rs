@@ -67,7 +67,8 @@ const fn c(violated: &'static str, max: &'static str) -> Cell {
     Cell { violated, max }
 }
 
-/// The paper's cell of `test`, `motion`, `metric` (None for Section VIII, which has no table).
+/// The paper's cell of `test`, `motion`, `metric` (None for Section VIII, which has no table, and
+/// for the sensor faults, which the paper does not test).
 pub fn cell(test: Test, motion: MotionChoice, metric: Metric) -> Option<Cell> {
     use Metric::*;
     use MotionChoice::{ChairToCrouchToStand as Crouch, ChairToStand as C2s};
@@ -137,7 +138,7 @@ pub fn cell(test: Test, motion: MotionChoice, metric: Metric) -> Option<Cell> {
         (Test::TorqueDeficiency, Crouch, SteadyAngle) => c("×", "0.02 (knee, hip)"),
         (Test::TorqueDeficiency, C2s, SteadyAngle) => c("×", "0.01 (knee, hip)"),
 
-        (Test::Baseline, _, _) => return None,
+        (Test::Baseline | Test::SensorFaults, _, _) => return None,
     })
 }
 

@@ -179,6 +179,49 @@ fn case_table(out: &mut String, runs: &[&CaseRun]) {
     let _ = writeln!(out);
 }
 
+/// The sensor and actuator faults: which the controller survives, and what its checks reported.
+fn fault_section(out: &mut String, study: &Study) {
+    let _ = writeln!(out, "\n## {}\n", Test::SensorFaults.title());
+    let _ = writeln!(
+        out,
+        "Each fault on the nominal user (`exo-sim stand` options in the README). *Survives*: the run succeeds \
+         (success rule); *controller faults*: ticks whose frame the sensor checks or the watchdog refused (the \
+         safe command) or flagged (a dead foot: the guard degraded), and the first one.\n"
+    );
+    for &m in &study.options.motions {
+        let runs: Vec<&CaseRun> = study.of(m, Test::SensorFaults).collect();
+        if runs.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "**{}**\n", m.name());
+        let _ = writeln!(
+            out,
+            "| fault | survives | controller faults (ticks) | first fault | tracking | feet (N) | chair (N) | joints (deg) | pitch acc (deg/s²) | failed criteria |"
+        );
+        let _ = writeln!(out, "|---|---|---:|---|---:|---:|---:|---:|---|---|");
+        for r in runs {
+            let s = &r.summary;
+            let v = &s.violations;
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.2} | {:.0} .. {:.0} | {} |",
+                r.case.key,
+                if s.success { "yes" } else { "**no**" },
+                s.qp.sensor_faults,
+                s.first_fault.as_deref().unwrap_or("-"),
+                s.max_tracking_error,
+                v.friction_feet_n.max().max(v.torsion_feet_nm).max(0.0),
+                v.friction_chair_n.max().max(0.0),
+                v.joint_deg.max(0.0),
+                s.min_pitch_acc_deg_s2,
+                s.max_pitch_acc_deg_s2,
+                s.failures.join("; ")
+            );
+        }
+        let _ = writeln!(out);
+    }
+}
+
 /// The report's Markdown; `plots` are (file, caption) pairs in the same directory.
 pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
     let mut out = String::new();
@@ -266,6 +309,8 @@ pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
         }
         let _ = writeln!(out);
     }
+
+    fault_section(&mut out, study);
 
     let _ = writeln!(out, "\n## Section VI-C: stability of SP\n");
     for (m, s) in &study.stability {

@@ -1,0 +1,378 @@
+//! Sensor and actuator faults injected into the closed loop (issue 8), each an option of
+//! `exo-sim stand` and a case of the robustness study:
+//!
+//! - **encoder quantisation**: `counts` a turn; a joint reads the nearest count, its rate the
+//!   one-tick difference of the read positions, optionally low-pass filtered (first order,
+//!   cutoff `filter_hz`: the firmware's derivative);
+//! - **IMU noise and bias**: the base orientation (yaw, pitch, roll) reads white Gaussian noise
+//!   of std `noise_deg` each tick plus `bias_deg` on pitch and roll; its rates noise of std
+//!   `gyro_noise_deg_s`;
+//! - **latency**: the controller gets the frame read `ticks` ticks earlier, stamped then;
+//! - **a foot's force sensors** stuck at zero from a time on, or dropping out (reading NaN, as a
+//!   bus that lost the frame) over a window;
+//! - **torque ripple**: motor j delivers `u (1 + a sin(2 pi f t + 2 pi j / 12))`.
+//!
+//! With encoder or IMU faults the base position and velocity are estimated as a real estimator
+//! would, from the leg kinematics with the read orientation and joints: the feet are where they
+//! were anchored (they never move on the ideal plant), so the base is where it puts them there.
+//! Without faults the frame is the plant's state itself (the ideal estimator), bit for bit.
+//! The noise is seeded (`seed`): a run repeats to the bit.
+
+use std::collections::VecDeque;
+
+use exo_control::controller::Sensors;
+use exo_dynamics::{frame_placement, frame_velocity, Data, FrameId, Model};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use crate::plant::{Plant, PlantError};
+use crate::scenario::ScenarioError;
+
+/// IMU errors: white noise on the orientation and its rates, a bias on pitch and roll.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ImuFault {
+    /// Std of the orientation noise, deg.
+    pub noise_deg: f64,
+    /// Std of the rate noise, deg/s.
+    pub gyro_noise_deg_s: f64,
+    /// Bias on pitch and roll, deg.
+    pub bias_deg: f64,
+}
+
+/// What a foot's force sensors do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FootFaultKind {
+    /// Read zero from `at` on.
+    Stuck,
+    /// Read NaN from `at` for this long, s.
+    Dropout(f64),
+}
+
+/// A fault of one foot's four force sensors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FootFault {
+    /// The foot: 0 right, 1 left.
+    pub foot: usize,
+    /// What it does.
+    pub kind: FootFaultKind,
+    /// From when, s.
+    pub at: f64,
+}
+
+/// Sinusoidal torque ripple of the motors.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ripple {
+    /// Relative amplitude (0.05: +-5 %).
+    pub amplitude: f64,
+    /// Frequency, Hz.
+    pub hz: f64,
+}
+
+/// Quantised encoders and the derivative that makes their rates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Encoders {
+    /// Counts a turn.
+    pub counts: u32,
+    /// Cutoff of the first-order low-pass on the one-tick difference, Hz (`None`: raw).
+    pub filter_hz: Option<f64>,
+}
+
+/// The faults of a run (none by default).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Faults {
+    /// Quantised encoders.
+    pub encoders: Option<Encoders>,
+    /// IMU noise and bias.
+    pub imu: ImuFault,
+    /// Ticks of sensor latency.
+    pub latency_ticks: u32,
+    /// A foot's force sensors.
+    pub foot: Option<FootFault>,
+    /// Motor torque ripple.
+    pub torque_ripple: Option<Ripple>,
+    /// Seed of the noise.
+    pub seed: u64,
+}
+
+fn bad(option: &'static str, value: &str, expected: &'static str) -> ScenarioError {
+    ScenarioError::Option { option, value: value.to_string(), expected }
+}
+
+fn number(option: &'static str, s: &str, expected: &'static str, ok: fn(f64) -> bool) -> Result<f64, ScenarioError> {
+    s.trim().parse::<f64>().ok().filter(|v| v.is_finite() && ok(*v)).ok_or_else(|| bad(option, s, expected))
+}
+
+impl Faults {
+    /// `--encoders N[:HZ]`: counts a turn, 16 to 2^30, and the rate filter's cutoff in
+    /// (0, 500] Hz (default: the raw difference).
+    pub fn parse_encoders(s: &str) -> Result<Encoders, ScenarioError> {
+        const E: &str =
+            "N[:HZ]: counts a turn between 16 and 2^30, a rate filter cutoff in (0, 500] Hz, e.g. 131072:200";
+        let (n, f) = s.split_once(':').map_or((s, None), |(n, f)| (n, Some(f)));
+        let counts =
+            n.trim().parse::<u32>().ok().filter(|n| (16..=1 << 30).contains(n)).ok_or_else(|| bad("encoders", s, E))?;
+        let filter_hz = f.map(|f| number("encoders", f, E, |v| v > 0.0 && v <= 500.0)).transpose()?;
+        Ok(Encoders { counts, filter_hz })
+    }
+
+    /// `--imu-noise DEG[:DEG_S]`: orientation noise std, deg, and rate noise std, deg/s
+    /// (default the same number), each in [0, 10].
+    pub fn parse_imu_noise(s: &str) -> Result<(f64, f64), ScenarioError> {
+        const E: &str = "DEG or DEG:DEG_S, each between 0 and 10, e.g. 0.5:1";
+        let (a, b) = s.split_once(':').unwrap_or((s, s));
+        let in_range = |v: f64| (0.0..=10.0).contains(&v);
+        Ok((number("imu-noise", a, E, in_range)?, number("imu-noise", b, E, in_range)?))
+    }
+
+    /// `--imu-bias DEG`: pitch and roll bias, deg, in [-10, 10].
+    pub fn parse_imu_bias(s: &str) -> Result<f64, ScenarioError> {
+        number("imu-bias", s, "a bias between -10 and 10 deg", |v| (-10.0..=10.0).contains(&v))
+    }
+
+    /// `--latency TICKS`: 0 to 100.
+    pub fn parse_latency(s: &str) -> Result<u32, ScenarioError> {
+        s.trim().parse::<u32>().ok().filter(|n| *n <= 100).ok_or_else(|| bad("latency", s, "0 to 100 ticks"))
+    }
+
+    /// `--foot-fault SIDE:stuck[@T]` or `SIDE:dropout[@T][+D]`: `right` or `left`, from T s
+    /// (default 0), for D s (default 0.02).
+    pub fn parse_foot(s: &str) -> Result<FootFault, ScenarioError> {
+        const E: &str = "right|left:stuck[@T] or right|left:dropout[@T][+D], e.g. right:dropout@0.5+0.02";
+        let (side, rest) = s.split_once(':').ok_or_else(|| bad("foot-fault", s, E))?;
+        let foot = match side.trim() {
+            "right" => 0,
+            "left" => 1,
+            _ => return Err(bad("foot-fault", s, E)),
+        };
+        // KIND, then optionally @T, then optionally +D.
+        let (kind, times) = rest.find(['@', '+']).map_or((rest, ""), |i| rest.split_at(i));
+        let (at, duration) = match times.strip_prefix('@') {
+            Some(t) => t.split_once('+').map_or((t, None), |(a, d)| (a, Some(d))),
+            None => ("0", times.strip_prefix('+')),
+        };
+        let at = number("foot-fault", at, E, |v| v >= 0.0)?;
+        let kind = match (kind.trim(), duration) {
+            ("stuck", None) => FootFaultKind::Stuck,
+            ("dropout", d) => FootFaultKind::Dropout(number("foot-fault", d.unwrap_or("0.02"), E, |v| v > 0.0)?),
+            _ => return Err(bad("foot-fault", s, E)),
+        };
+        Ok(FootFault { foot, kind, at })
+    }
+
+    /// `--torque-ripple A[@HZ]`: relative amplitude in (0, 1), frequency (default 50 Hz) in
+    /// (0, 500].
+    pub fn parse_ripple(s: &str) -> Result<Ripple, ScenarioError> {
+        const E: &str = "A[@HZ], amplitude in (0, 1), frequency in (0, 500] Hz, e.g. 0.05@50";
+        let (a, f) = s.split_once('@').unwrap_or((s, "50"));
+        Ok(Ripple {
+            amplitude: number("torque-ripple", a, E, |v| v > 0.0 && v < 1.0)?,
+            hz: number("torque-ripple", f, E, |v| v > 0.0 && v <= 500.0)?,
+        })
+    }
+
+    /// Whether the read joints or orientation differ from the plant's (the estimator runs).
+    fn corrupts_state(&self) -> bool {
+        self.encoders.is_some() || self.imu != ImuFault::default()
+    }
+
+    /// The names of the active faults, for the summary (empty without faults).
+    pub fn names(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(e) = self.encoders {
+            out.push(match e.filter_hz {
+                None => format!("encoders:{}", e.counts),
+                Some(f) => format!("encoders:{}:{f}", e.counts),
+            });
+        }
+        let i = self.imu;
+        if i.noise_deg > 0.0 || i.gyro_noise_deg_s > 0.0 {
+            out.push(format!("imu-noise:{}:{}", i.noise_deg, i.gyro_noise_deg_s));
+        }
+        if i.bias_deg != 0.0 {
+            out.push(format!("imu-bias:{}", i.bias_deg));
+        }
+        if self.latency_ticks > 0 {
+            out.push(format!("latency:{}", self.latency_ticks));
+        }
+        if let Some(f) = self.foot {
+            let side = if f.foot == 0 { "right" } else { "left" };
+            out.push(match f.kind {
+                FootFaultKind::Stuck => format!("foot:{side}:stuck@{}", f.at),
+                FootFaultKind::Dropout(d) => format!("foot:{side}:dropout@{}+{d}", f.at),
+            });
+        }
+        if let Some(r) = self.torque_ripple {
+            out.push(format!("torque-ripple:{}@{}", r.amplitude, r.hz));
+        }
+        out
+    }
+
+    /// The torques the motors deliver for `u` at time `t` (the ripple; none: `u`).
+    pub fn ripple(&self, u: &mut [f64; 12], t: f64) {
+        if let Some(r) = self.torque_ripple {
+            let tau = std::f64::consts::TAU;
+            for (j, u) in u.iter_mut().enumerate() {
+                *u *= 1.0 + r.amplitude * (tau * r.hz * t + tau * j as f64 / 12.0).sin();
+            }
+        }
+    }
+}
+
+/// The sensor path of the loop: reads the plant, applies the faults, delays the frames.
+#[derive(Debug)]
+pub struct SensorPath {
+    faults: Faults,
+    rng: ChaCha8Rng,
+    data: Data,
+    soles: [FrameId; 2],
+    /// The read joint positions of the last tick (the encoder derivative).
+    last_joints: Option<[f64; 12]>,
+    /// The filtered joint rates.
+    rates: [f64; 12],
+    queue: VecDeque<Sensors>,
+}
+
+impl SensorPath {
+    /// The path of `faults` on the plant model `model`.
+    pub fn new(model: &Model, faults: Faults) -> Result<Self, PlantError> {
+        let sole = |name: &'static str| {
+            model.frame_id(name).ok_or(PlantError::Argument { arg: "model", value: f64::NAN, rule: "no sole frame" })
+        };
+        Ok(SensorPath {
+            faults,
+            rng: ChaCha8Rng::seed_from_u64(faults.seed),
+            data: Data::new(model),
+            soles: [sole("r_sole")?, sole("l_sole")?],
+            last_joints: None,
+            rates: [0.0; 12],
+            queue: VecDeque::with_capacity(faults.latency_ticks as usize + 1),
+        })
+    }
+
+    /// The frame the controller gets at the plant's current time.
+    pub fn read(&mut self, plant: &mut Plant, model: &Model) -> Result<Sensors, PlantError> {
+        let t = plant.t();
+        let s = plant.sensors()?;
+        let mut frame = Sensors {
+            q: [0.0; 18],
+            qdot: [0.0; 18],
+            foot_forces: [s.feet.right, s.feet.left],
+            seat_force: None,
+            stamp: t,
+        };
+        frame.q.copy_from_slice(plant.q());
+        frame.qdot.copy_from_slice(plant.v());
+        if self.faults.corrupts_state() {
+            self.corrupt_state(&mut frame, plant, model)?;
+        }
+        if let Some(f) = self.faults.foot {
+            let active = match f.kind {
+                FootFaultKind::Stuck => (t >= f.at).then_some(0.0),
+                FootFaultKind::Dropout(d) => (t >= f.at && t < f.at + d).then_some(f64::NAN),
+            };
+            if let (Some(v), Some(forces)) = (active, frame.foot_forces.get_mut(f.foot)) {
+                *forces = [v; 4];
+            }
+        }
+        self.queue.push_back(frame);
+        while self.queue.len() > self.faults.latency_ticks as usize + 1 {
+            self.queue.pop_front();
+        }
+        Ok(self.queue.front().copied().unwrap_or(frame))
+    }
+
+    /// Quantised joints, a noisy biased orientation, the base from the leg kinematics.
+    fn corrupt_state(&mut self, frame: &mut Sensors, plant: &Plant, model: &Model) -> Result<(), PlantError> {
+        let f = self.faults;
+        let dt = plant.settings().dt;
+        if let Some(e) = f.encoders {
+            let quantum = std::f64::consts::TAU / f64::from(e.counts);
+            let mut joints = [0.0; 12];
+            for (j, q) in joints.iter_mut().zip(&frame.q[6..]) {
+                *j = (q / quantum).round() * quantum;
+            }
+            let last = self.last_joints.unwrap_or(joints);
+            let alpha = e.filter_hz.map_or(1.0, |hz| 1.0 - (-std::f64::consts::TAU * hz * dt).exp());
+            for (k, (q, v)) in frame.q[6..].iter_mut().zip(frame.qdot[6..].iter_mut()).enumerate() {
+                *q = joints[k];
+                self.rates[k] += alpha * ((joints[k] - last[k]) / dt - self.rates[k]);
+                *v = self.rates[k];
+            }
+            self.last_joints = Some(joints);
+        }
+        let i = f.imu;
+        let bias = [0.0, i.bias_deg, i.bias_deg];
+        for ((q, v), b) in frame.q[3..6].iter_mut().zip(&mut frame.qdot[3..6]).zip(bias) {
+            let n: f64 = StandardNormal.sample(&mut self.rng);
+            let w: f64 = StandardNormal.sample(&mut self.rng);
+            *q += (i.noise_deg * n + b).to_radians();
+            *v += (i.gyro_noise_deg_s * w).to_radians();
+        }
+        // The base where the read angles put the anchored feet, and at the rate that keeps them
+        // still (each sole's position and velocity are the base's plus the rest of the chain's).
+        let anchors = plant.anchors();
+        let targets = [anchors.right_foot.translation, anchors.left_foot.translation];
+        let (mut dp, mut dv) = ([0.0; 3], [0.0; 3]);
+        for (sole, target) in self.soles.iter().zip(targets) {
+            let p = frame_placement(model, &mut self.data, &frame.q, *sole)?.translation;
+            let v = frame_velocity(model, &mut self.data, &frame.q, &frame.qdot, *sole)?;
+            for k in 0..3 {
+                dp[k] += 0.5 * (target[k] - p[k]);
+                dv[k] -= 0.5 * v[k];
+            }
+        }
+        for k in 0..3 {
+            frame.q[k] += dp[k];
+            frame.qdot[k] += dv[k];
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_fault_options() {
+        assert_eq!(Faults::parse_encoders("131072").unwrap(), Encoders { counts: 1 << 17, filter_hz: None });
+        assert_eq!(Faults::parse_encoders("4096:200").unwrap(), Encoders { counts: 4096, filter_hz: Some(200.0) });
+        assert!(Faults::parse_encoders("3").is_err());
+        assert!(Faults::parse_encoders("4096:0").is_err());
+        assert_eq!(Faults::parse_imu_noise("0.5").unwrap(), (0.5, 0.5));
+        assert_eq!(Faults::parse_imu_noise("0.5:2").unwrap(), (0.5, 2.0));
+        assert!(Faults::parse_imu_noise("-1").is_err());
+        assert_eq!(Faults::parse_imu_bias("-1").unwrap(), -1.0);
+        assert_eq!(Faults::parse_latency("1").unwrap(), 1);
+        assert!(Faults::parse_latency("x").is_err());
+        let f = Faults::parse_foot("right:stuck").unwrap();
+        assert_eq!((f.foot, f.kind, f.at), (0, FootFaultKind::Stuck, 0.0));
+        let f = Faults::parse_foot("left:stuck@1.5").unwrap();
+        assert_eq!((f.foot, f.kind, f.at), (1, FootFaultKind::Stuck, 1.5));
+        let f = Faults::parse_foot("right:dropout@0.5+0.05").unwrap();
+        assert_eq!((f.kind, f.at), (FootFaultKind::Dropout(0.05), 0.5));
+        assert_eq!(Faults::parse_foot("left:dropout").unwrap().kind, FootFaultKind::Dropout(0.02));
+        assert_eq!(Faults::parse_foot("left:dropout+0.1").unwrap().kind, FootFaultKind::Dropout(0.1));
+        for s in ["middle:stuck", "right", "right:stuck+1", "right:melted", "right:dropout@-1"] {
+            assert!(Faults::parse_foot(s).is_err(), "{s}");
+        }
+        assert_eq!(Faults::parse_ripple("0.05").unwrap(), Ripple { amplitude: 0.05, hz: 50.0 });
+        assert_eq!(Faults::parse_ripple("0.1@20").unwrap(), Ripple { amplitude: 0.1, hz: 20.0 });
+        assert!(Faults::parse_ripple("2").is_err());
+        let err = Faults::parse_foot("right").unwrap_err().to_string();
+        assert!(err.contains("--foot-fault") && err.contains("right|left"), "{err}");
+    }
+
+    #[test]
+    fn ripple_scales_each_motor_around_one() {
+        let f = Faults { torque_ripple: Some(Ripple { amplitude: 0.1, hz: 50.0 }), ..Faults::default() };
+        let mut u = [10.0; 12];
+        f.ripple(&mut u, 0.005);
+        assert!(u.iter().all(|v| (9.0 - 1e-12..=11.0 + 1e-12).contains(v)), "{u:?}");
+        assert!((u[0] - 10.0 * (1.0 + 0.1 * (std::f64::consts::TAU * 0.25).sin())).abs() < 1e-12);
+        let mut v = [10.0; 12];
+        Faults::default().ripple(&mut v, 0.005);
+        assert_eq!(v, [10.0; 12]);
+    }
+}
