@@ -3,11 +3,16 @@
 //! simulated time (the motion's duration + 1 s of SP) / the median run time. The loop is bound
 //! by the controller's QP (benches/su_tick.rs: ~75 % of a tick), the plant is the rest
 //! (benches/plant.rs).
+//!
+//! `plants`: the first 1.2 s of each motion (sitting, every contact holding on both plants) on
+//! the ideal plant and on the rapier plant, for their real-time factors side by side (the whole
+//! motions do not stand up on rapier yet: the feet roll from 1.37 s, README "Plants").
 
 use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use exo_sim::closed_loop::{simulate, RunSettings};
+use exo_sim::loop_plant::PlantKind;
 use exo_sim::scenario::{MotionChoice, Scenario};
 
 fn runs(c: &mut Criterion) {
@@ -25,5 +30,21 @@ fn runs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, runs);
+fn plants(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut g = c.benchmark_group("plants_sitting_1.2s");
+    g.sample_size(10);
+    for motion in [MotionChoice::ChairToStand, MotionChoice::ChairToCrouchToStand] {
+        let scenario = Scenario { motion, duration: Some(1.2), ..Scenario::default() };
+        for kind in [PlantKind::Ideal, PlantKind::Rapier] {
+            let settings = RunSettings { plant_kind: kind, ..RunSettings::default() };
+            g.bench_function(format!("{}/{}", motion.name(), kind.name()), |b| {
+                b.iter(|| simulate(root, &scenario, &settings, &mut |_| {}).expect("run").samples.len())
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, runs, plants);
 criterion_main!(benches);

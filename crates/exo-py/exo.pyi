@@ -331,10 +331,11 @@ def simulate(
     root: Optional[_PathLike] = None,
     controller_settings: Optional[Dict[str, Any]] = None,
     faults: Optional[Dict[str, Any]] = None,
+    plant: str = "ideal",
 ) -> SimulationResult:
     """One closed-loop sit-to-stand run, as ``exo-sim stand`` with the same option strings
     (``faults``: ``encoders``, ``imu_noise``, ``imu_bias``, ``latency``, ``foot_fault``,
-    ``torque_ripple``, ``seed``). The GIL is released while it runs."""
+    ``torque_ripple``, ``seed``; ``plant``: ``"ideal"`` or ``"rapier"``). The GIL is released while it runs."""
 
 def robustness(
     motions: Optional[List[str]] = None,

@@ -342,3 +342,11 @@ def test_the_watchdog_refuses_a_stale_frame():
         ctrl.step(d.q[3], d.qdot[3], feet, t + 0.004, seat_force=seat, stamp=t)
     assert ctrl.command["fallback"] == "hold" and "stale" in ctrl.command["fault"]
     assert exo.Controller.default_settings()["watchdog_max_age_s"] == pytest.approx(2.5e-3)
+
+
+def test_the_rapier_plant_runs_from_python():
+    s = exo.simulate(duration=0.1, plant="rapier").summary
+    assert s["plant"] == "rapier" and len(s["slip"]["distance_m"]) == 3
+    assert exo.simulate(duration=0.1).summary["slip"] is None
+    with pytest.raises(ValueError, match="ideal or rapier"):
+        exo.simulate(duration=0.05, plant="mujoco")

@@ -11,6 +11,7 @@ use std::sync::Arc;
 use exo_dynamics::urdf::Base;
 use exo_sim::closed_loop::{simulate as run_closed_loop, Run, RunSettings, Sample};
 use exo_sim::faults::Faults;
+use exo_sim::loop_plant::PlantKind;
 use exo_sim::metrics::{summarize, Summary};
 use exo_sim::plant::ContactSet;
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
@@ -51,9 +52,11 @@ fn faults(d: &Bound<'_, PyDict>) -> PyResult<Faults> {
                     .extract()
                     .map_err(|_| PyValueError::new_err(format!("faults: seed {text:?} is not an integer >= 0")))?
             }
-            _ => return Err(PyValueError::new_err(format!(
+            _ => {
+                return Err(PyValueError::new_err(format!(
                 "faults: unknown key {key:?} (encoders, imu_noise, imu_bias, latency, foot_fault, torque_ripple, seed)"
-            ))),
+            )))
+            }
         }
     }
     Ok(f)
@@ -118,7 +121,9 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
 ///   and their string syntax (numbers also accepted): `encoders` (`"N[:HZ]"`, counts a turn
 ///   and the rate filter's cutoff, e.g. `"131072:200"`), `imu_noise` (`"DEG[:DEG_S]"`), `imu_bias` (deg on pitch and roll), `latency`
 ///   (ticks), `foot_fault` (`"right:stuck@T"`, `"left:dropout@T+D"`), `torque_ripple`
-///   (`"A[@HZ]"`), `seed` (of the noise).
+///   (`"A[@HZ]"`), `seed` (of the noise);
+/// - `plant`: `"ideal"` (default: every contact held, violations counted) or `"rapier"` (the
+///   feet and the seat can slip, tip and lift off).
 ///
 /// Returns an `exo.SimulationResult` (`.summary`: the content of the CLI's `summary.json`;
 /// the time series as numpy arrays). Bad strings or values raise ValueError, a missing file
@@ -138,6 +143,7 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
     root = None,
     controller_settings = None,
     faults = None,
+    plant = "ideal",
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate(
@@ -153,6 +159,7 @@ pub(crate) fn simulate(
     root: Option<PathBuf>,
     controller_settings: Option<&Bound<'_, PyDict>>,
     faults: Option<&Bound<'_, PyDict>>,
+    plant: &str,
 ) -> PyResult<SimulationResult> {
     let user = user.to_str().ok_or_else(|| PyValueError::new_err("user: the path is not valid UTF-8"))?;
     let scenario = Scenario {
@@ -169,6 +176,7 @@ pub(crate) fn simulate(
     scenario.validate().map_err(value_err)?;
     let settings = RunSettings {
         controller: self::controller_settings("simulate()", controller_settings)?,
+        plant_kind: PlantKind::parse(plant).map_err(value_err)?,
         ..RunSettings::default()
     };
     let root = root_or_nominal(root)?;

@@ -11,8 +11,10 @@
 //!    ripple of the faults), the knees get
 //!    the spasticity torque, the user's arms exert `scale * zeta*(t)`, the optimal user force
 //!    of the domain being tracked (zero while stopping);
-//! 4. the plant steps (RK4 substeps, the chair lift-off located in time) and the sample is
-//!    recorded at the tick's end (state, wrenches and accelerations under the held inputs).
+//! 4. the plant steps and the sample is recorded at the tick's end: the ideal plant (RK4
+//!    substeps, the chair lift-off located in time; wrenches and accelerations under the held
+//!    inputs) or the rapier plant ([`RunSettings::plant_kind`]: the tick's mean wrenches and
+//!    accelerations, the contacts as they touch).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -26,7 +28,9 @@ use nalgebra::Vector3;
 
 use crate::faults::{Faults, SensorPath};
 use crate::initial::{seated_pose, InitialError};
+use crate::loop_plant::{LoopPlant, PlantKind, RapierLoop, Slip};
 use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantError, PlantSettings, Violations, GAMMA_LEN};
+use crate::rapier_plant::{RapierError, RapierPlant, RapierSettings};
 use crate::scenario::{Scenario, ScenarioError, SETTLE_S};
 
 /// Rates and controller settings of a run.
@@ -37,6 +41,11 @@ pub struct RunSettings {
     pub plant: PlantSettings,
     /// The controller's settings.
     pub controller: ControllerSettings,
+    /// Which plant (default the ideal one).
+    pub plant_kind: PlantKind,
+    /// The rapier plant's settings; its tick, friction and chair are the run's (`plant.dt`,
+    /// `plant.friction`, the scenario's chair), the rest as given.
+    pub rapier: RapierSettings,
 }
 
 /// One tick of a run, at its end.
@@ -72,6 +81,10 @@ pub struct Sample {
     pub zmp: [f64; 2],
     /// Centre of mass, world, m.
     pub com: [f64; 3],
+    /// How far each foot's centre of pressure (its own wrench's, sole axes) lies outside its
+    /// sole rectangle, m (right, left; 0 inside or unloaded). A rigid foot on the ground
+    /// cannot have it outside: the ideal plant's bilateral feet then pull, rapier's feet roll.
+    pub foot_cop_outside_m: [f64; 2],
     /// Tracking errors (ny entries, zero-padded).
     pub y: [f64; 6],
     /// Number of outputs of the stage.
@@ -101,9 +114,13 @@ pub struct Run {
     pub samples: Vec<Sample>,
     /// When the plant's chair contact ended (eq. 6), s.
     pub lift_off: Option<f64>,
-    /// The plant's own violation record (every substep sample).
+    /// Which plant ran.
+    pub plant_kind: PlantKind,
+    /// The ideal plant's own violation record (every substep sample; empty on rapier).
     pub violations: Violations,
-    /// The largest contact drift seen at a tick's end, m.
+    /// How far the rapier plant's contacts slid (`None` on the ideal plant).
+    pub slip: Option<Slip>,
+    /// The largest contact drift (ideal) or penetration (rapier) seen at a tick's end, m.
     pub max_drift_m: f64,
     /// Wall time of the loop, s.
     pub wall_s: f64,
@@ -140,6 +157,9 @@ pub enum SimError {
     /// The plant failed (a singular configuration).
     #[error("plant: {0}")]
     Plant(#[from] PlantError),
+    /// The rapier plant failed or could not be built.
+    #[error("rapier plant: {0}")]
+    Rapier(#[from] RapierError),
     /// The controller could not be built or failed outside the sensor checks.
     #[error("controller: {0}")]
     Control(#[from] ControlError),
@@ -170,6 +190,9 @@ pub fn simulate(
     let controller_model = load_model(&controller_urdf)?;
     let plant_urdf = scenario.user.urdf(root);
     let plant_model = load_model(&plant_urdf)?;
+    // The exo's coordinates before anything reads the model's frames (the ideal plant checks
+    // them too; this names the joint for both plants).
+    plant_model.check_joint_order(&exo_dynamics::EXO_JOINT_ORDER).map_err(BuildError::from)?;
 
     let f = &motion.meta.friction;
     let mut plant_settings = settings.plant;
@@ -177,7 +200,6 @@ pub fn simulate(
         plant_settings.friction =
             crate::plant::Friction { mu_feet: f.mu_feet, mu_chair: f.mu_chair, gamma_feet: f.gamma_feet_m };
     }
-    let mut plant = Plant::new(plant_model.clone(), plant_settings)?;
     let chair_height = scenario.chair_height.unwrap_or(motion.meta.chair_height_m);
     let first = motion.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
     let q0 = if scenario.chair_height.is_some() {
@@ -185,10 +207,7 @@ pub fn simulate(
     } else {
         first.q.to_vec()
     };
-    plant.set_state(&q0, &[0.0; 18], 0.0)?;
-    plant.set_contacts(ContactSet::Sitting)?;
     let ctrl = Controller::new(&controller_model, &motion, &settings.controller)?;
-
     let duration = scenario.duration.unwrap_or(motion.duration() + SETTLE_S);
     let dt = plant_settings.dt;
     let ticks = (duration / dt).round().max(1.0) as usize;
@@ -198,13 +217,85 @@ pub fn simulate(
         scale: scenario.user_force.scale(),
         faults: scenario.faults,
     };
-    let mut lp = Loop {
+    let parts = Parts {
+        ctrl,
         sensing: SensorPath::new(&plant_model, scenario.faults)?,
-        first_fault: None,
         geometry: Geometry::new(&plant_model)?,
+        perturbation,
+        ticks,
+    };
+    let done = match settings.plant_kind {
+        PlantKind::Ideal => {
+            let mut plant = Plant::new(plant_model.clone(), plant_settings)?;
+            plant.set_state(&q0, &[0.0; 18], 0.0)?;
+            plant.set_contacts(ContactSet::Sitting)?;
+            run_loop(plant, &plant_model, parts, progress)
+        }
+        PlantKind::Rapier => {
+            let fr = plant_settings.friction;
+            let rapier = RapierSettings {
+                dt,
+                mu_feet: fr.mu_feet,
+                mu_chair: fr.mu_chair,
+                chair_height,
+                // The seat's front edge 0.2 m ahead of the optimisation's chair point.
+                seat_front_x: motion.meta.chair_point_m[0] + 0.2,
+                ..settings.rapier
+            };
+            let mut plant = RapierPlant::new(&plant_model, rapier)?;
+            plant.set_state(&q0, &[0.0; 18], 0.0)?;
+            run_loop(RapierLoop::new(plant, &plant_model)?, &plant_model, parts, progress)
+        }
+    };
+    Ok(Run {
+        scenario: scenario.clone(),
+        motion,
+        plant_urdf,
+        chair_height,
+        plant_kind: settings.plant_kind,
+        sim_s: done.samples.len() as f64 * dt,
+        violations: done.violations,
+        slip: done.slip,
+        samples: done.samples,
+        lift_off: done.lift_off,
+        max_drift_m: done.max_drift,
+        wall_s: done.wall_s,
+        stopped: done.stopped,
+        first_fault: done.first_fault,
+    })
+}
+
+/// What a run's loop is made of besides the plant.
+struct Parts {
+    ctrl: Controller,
+    sensing: SensorPath,
+    geometry: Geometry,
+    perturbation: Perturbation,
+    ticks: usize,
+}
+
+/// What a loop leaves for the [`Run`].
+struct Done {
+    samples: Vec<Sample>,
+    lift_off: Option<f64>,
+    max_drift: f64,
+    violations: Violations,
+    slip: Option<Slip>,
+    wall_s: f64,
+    stopped: Option<String>,
+    first_fault: Option<String>,
+}
+
+/// Runs the ticks on `plant`; a plant failure mid-run ends it (kept in `stopped`).
+fn run_loop<P: LoopPlant>(plant: P, plant_model: &Model, parts: Parts, progress: &mut dyn FnMut(f64)) -> Done {
+    let Parts { ctrl, sensing, geometry, perturbation, ticks } = parts;
+    let mut lp = Loop {
+        sensing,
+        first_fault: None,
+        geometry,
         plant,
         ctrl,
-        plant_model: &plant_model,
+        plant_model,
         perturbation,
         samples: Vec::with_capacity(ticks),
         lift_off: None,
@@ -223,21 +314,16 @@ pub fn simulate(
         }
     }
     progress(1.0);
-    let wall_s = start.elapsed().as_secs_f64();
-    Ok(Run {
-        scenario: scenario.clone(),
-        motion,
-        plant_urdf,
-        chair_height,
-        sim_s: lp.samples.len() as f64 * dt,
-        violations: *lp.plant.violations(),
+    Done {
+        wall_s: start.elapsed().as_secs_f64(),
+        violations: lp.plant.violations(),
+        slip: lp.plant.slip(),
         samples: lp.samples,
         lift_off: lp.lift_off,
-        max_drift_m: lp.max_drift,
-        wall_s,
+        max_drift: lp.max_drift,
         stopped,
         first_fault: lp.first_fault,
-    })
+    }
 }
 
 /// What the plant gets besides the controller's command (closed-loop step 3 of the module docs).
@@ -250,8 +336,8 @@ struct Perturbation {
 }
 
 /// The loop's state across ticks.
-struct Loop<'a> {
-    plant: Plant,
+struct Loop<'a, P> {
+    plant: P,
     ctrl: Controller,
     sensing: SensorPath,
     first_fault: Option<String>,
@@ -263,7 +349,7 @@ struct Loop<'a> {
     max_drift: f64,
 }
 
-impl Loop<'_> {
+impl<P: LoopPlant> Loop<'_, P> {
     /// One tick: sensors, controller, perturbations, plant step; its sample appended.
     fn tick(&mut self) -> Result<(), SimError> {
         let Loop {
@@ -301,16 +387,11 @@ impl Loop<'_> {
             *u *= f;
         }
         faults.ripple(&mut u_applied, t);
-        let report = plant.step(&Inputs::new(&u_applied, &zeta_applied).with_joint_torque(&spasticity))?;
-        if let Some(l) = report.lift_off {
-            *lift_off = Some(l.time);
+        let end = plant.tick(&Inputs::new(&u_applied, &zeta_applied).with_joint_torque(&spasticity))?;
+        if lift_off.is_none() {
+            *lift_off = end.lift_off;
         }
-        *max_drift = max_drift.max(plant.constraint_drift()?.position_m);
-        let eval = plant.last_evaluation().copied().ok_or(PlantError::Argument {
-            arg: "state",
-            value: f64::NAN,
-            rule: "no evaluation after a step",
-        })?;
+        *max_drift = max_drift.max(end.drift_m);
         let mut sample = Sample {
             t: plant.t(),
             phase: cmd.phase,
@@ -318,15 +399,16 @@ impl Loop<'_> {
             t_bez: cmd.t_bez,
             q: [0.0; 18],
             qdot: [0.0; 18],
-            qddot: eval.qdd,
+            qddot: end.qdd,
             u: cmd.u,
             u_applied,
             zeta_expected: cmd.zeta,
             zeta_applied,
-            contacts: plant.contacts(),
-            gamma: eval.wrenches.gamma,
+            contacts: end.contacts,
+            gamma: end.gamma,
             zmp: [f64::NAN; 2],
             com: [0.0; 3],
+            foot_cop_outside_m: [0.0; 2],
             y: cmd.y,
             ny: cmd.ny,
             status: cmd.status,
@@ -346,14 +428,29 @@ impl Loop<'_> {
 struct Geometry {
     data: Data,
     frames: [exo_dynamics::FrameId; 4],
+    /// Each sole's rectangle in its own axes: x min, x max, y min, y max (the corner frames).
+    soles: [[f64; 4]; 2],
 }
 
 impl Geometry {
     fn new(model: &Model) -> Result<Self, SimError> {
         let id = |n: &'static str| model.frame_id(n).ok_or(SimError::Control(ControlError::MissingFrame { name: n }));
+        const SOLES: [(&str, [&str; 4]); 2] = [
+            ("r_sole", ["r_sole_fl", "r_sole_fr", "r_sole_rl", "r_sole_rr"]),
+            ("l_sole", ["l_sole_fl", "l_sole_fr", "l_sole_rl", "l_sole_rr"]),
+        ];
+        let mut soles = [[f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY]; 2];
+        for (rect, (sole, corners)) in soles.iter_mut().zip(SOLES) {
+            let to_sole = model.frame(id(sole)?)?.placement.inverse();
+            for corner in corners {
+                let p = to_sole.act_point(&model.frame(id(corner)?)?.placement.translation);
+                *rect = [rect[0].min(p.x), rect[1].max(p.x), rect[2].min(p.y), rect[3].max(p.y)];
+            }
+        }
         Ok(Geometry {
             data: Data::new(model),
             frames: [id("r_sole")?, id("l_sole")?, id("sitting_point")?, id("torso_top")?],
+            soles,
         })
     }
 
@@ -365,11 +462,20 @@ impl Geometry {
         let mut f = Vector3::zeros();
         let mut n = Vector3::zeros();
         for (k, frame) in self.frames[..2].iter().enumerate() {
-            let p = frame_placement(model, d, &s.q, *frame)?.translation;
+            let pose = frame_placement(model, d, &s.q, *frame)?;
+            let p = pose.translation;
             let w = &s.gamma[6 * k..6 * k + 6];
             let force = Vector3::new(w[0], w[1], w[2]);
+            let moment = Vector3::new(w[3], w[4], w[5]);
             f += force;
-            n += p.cross(&force) + Vector3::new(w[3], w[4], w[5]);
+            n += p.cross(&force) + moment;
+            // The foot's own centre of pressure, sole axes (moment about the sole origin).
+            let (fs, ms) = (pose.rotation.transpose() * force, pose.rotation.transpose() * moment);
+            if fs.z > 1.0 {
+                let (x, y) = (-ms.y / fs.z, ms.x / fs.z);
+                let [x0, x1, y0, y1] = self.soles[k];
+                s.foot_cop_outside_m[k] = (x0 - x).max(x - x1).max(y0 - y).max(y - y1).max(0.0);
+            }
         }
         if s.contacts == ContactSet::Sitting {
             let p = frame_placement(model, d, &s.q, self.frames[2])?.translation;

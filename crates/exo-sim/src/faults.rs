@@ -26,7 +26,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::plant::{Plant, PlantError};
+use crate::closed_loop::SimError;
+use crate::loop_plant::LoopPlant;
+use crate::plant::BuildError;
 use crate::scenario::ScenarioError;
 
 /// IMU errors: white noise on the orientation and its rates, a bias on pitch and roll.
@@ -235,10 +237,8 @@ pub struct SensorPath {
 
 impl SensorPath {
     /// The path of `faults` on the plant model `model`.
-    pub fn new(model: &Model, faults: Faults) -> Result<Self, PlantError> {
-        let sole = |name: &'static str| {
-            model.frame_id(name).ok_or(PlantError::Argument { arg: "model", value: f64::NAN, rule: "no sole frame" })
-        };
+    pub fn new(model: &Model, faults: Faults) -> Result<Self, BuildError> {
+        let sole = |name: &'static str| model.frame_id(name).ok_or(BuildError::MissingFrame(name));
         Ok(SensorPath {
             faults,
             rng: ChaCha8Rng::seed_from_u64(faults.seed),
@@ -251,7 +251,7 @@ impl SensorPath {
     }
 
     /// The frame the controller gets at the plant's current time.
-    pub fn read(&mut self, plant: &mut Plant, model: &Model) -> Result<Sensors, PlantError> {
+    pub fn read(&mut self, plant: &mut impl LoopPlant, model: &Model) -> Result<Sensors, SimError> {
         let t = plant.t();
         let s = plant.sensors()?;
         let mut frame = Sensors {
@@ -283,9 +283,9 @@ impl SensorPath {
     }
 
     /// Quantised joints, a noisy biased orientation, the base from the leg kinematics.
-    fn corrupt_state(&mut self, frame: &mut Sensors, plant: &Plant, model: &Model) -> Result<(), PlantError> {
+    fn corrupt_state(&mut self, frame: &mut Sensors, plant: &impl LoopPlant, model: &Model) -> Result<(), SimError> {
         let f = self.faults;
-        let dt = plant.settings().dt;
+        let dt = plant.dt();
         if let Some(e) = f.encoders {
             let quantum = std::f64::consts::TAU / f64::from(e.counts);
             let mut joints = [0.0; 12];
@@ -311,8 +311,7 @@ impl SensorPath {
         }
         // The base where the read angles put the anchored feet, and at the rate that keeps them
         // still (each sole's position and velocity are the base's plus the rest of the chain's).
-        let anchors = plant.anchors();
-        let targets = [anchors.right_foot.translation, anchors.left_foot.translation];
+        let targets = plant.feet_anchors();
         let (mut dp, mut dv) = ([0.0; 3], [0.0; 3]);
         for (sole, target) in self.soles.iter().zip(targets) {
             let p = frame_placement(model, &mut self.data, &frame.q, *sole)?.translation;

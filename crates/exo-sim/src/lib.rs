@@ -16,10 +16,12 @@
 pub mod closed_loop;
 pub mod faults;
 pub mod initial;
+pub mod loop_plant;
 pub mod metrics;
 pub mod model_summary;
 pub mod outputs;
 pub mod plant;
+pub mod rapier_plant;
 pub mod robustness;
 pub mod scenario;
 pub mod stability;

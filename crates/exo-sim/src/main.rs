@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use exo_sim::closed_loop::{simulate, RunSettings};
 use exo_sim::faults::{Encoders, Faults, FootFault, ImuFault, Ripple};
+use exo_sim::loop_plant::PlantKind;
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 #[derive(Parser)]
@@ -98,6 +99,10 @@ struct StandArgs {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]
     fault_seed: u64,
+    /// The plant: ideal (every contact held, violations counted) or rapier (feet and seat can
+    /// slip, tip and lift off).
+    #[arg(long, default_value = "ideal", value_parser = PlantKind::parse)]
+    plant: PlantKind,
     /// Output directory.
     #[arg(long, default_value = "out/stand")]
     out: PathBuf,
@@ -160,7 +165,8 @@ fn stand(args: StandArgs) -> Result<bool, String> {
             .progress_chars("=> "),
     );
     bar.set_message(format!("simulating {}", scenario.motion.name()));
-    let run = simulate(&root, &scenario, &RunSettings::default(), &mut |f| bar.set_position((f * 1000.0) as u64))
+    let settings = RunSettings { plant_kind: args.plant, ..RunSettings::default() };
+    let run = simulate(&root, &scenario, &settings, &mut |f| bar.set_position((f * 1000.0) as u64))
         .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
     let model =
@@ -169,8 +175,8 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     let summary = exo_sim::metrics::summarize(&run, &root, &model).map_err(|e| e.to_string())?;
     let files = exo_sim::outputs::write_all(&run, &summary, &args.out, &root).map_err(|e| e.to_string())?;
     println!(
-        "{} on the {} model, chair {:.2} m, {:.2} s simulated",
-        summary.motion, summary.user, summary.chair_height_m, summary.duration_s
+        "{} on the {} model, {} plant, chair {:.2} m, {:.2} s simulated",
+        summary.motion, summary.user, summary.plant, summary.chair_height_m, summary.duration_s
     );
     print!("{}", exo_sim::outputs::metrics_table(&summary));
     if let Some(f) = &summary.first_fault {

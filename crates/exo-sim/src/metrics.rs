@@ -14,6 +14,7 @@ use exo_dynamics::{Data, Model, EXO_JOINT_ORDER};
 use serde::Serialize;
 
 use crate::closed_loop::{Run, Sample};
+use crate::loop_plant::Slip;
 use crate::model_summary::read_sidecar;
 use crate::plant::ContactSet;
 
@@ -77,6 +78,10 @@ pub struct ViolationSummary {
     pub torque_nm: f64,
     /// Whether a foot's vertical force went negative.
     pub foot_lift_off: bool,
+    /// Largest distance of a foot's own centre of pressure outside its sole, m: the foot
+    /// would roll on a rigid sole (reported, not judged: the paper constrains the ZMP of all
+    /// the contacts together, not each foot's).
+    pub foot_cop_m: f64,
 }
 
 impl ViolationSummary {
@@ -88,6 +93,7 @@ impl ViolationSummary {
         self.zmp_m = self.zmp_m.max(o.zmp_m);
         self.torque_nm = self.torque_nm.max(o.torque_nm);
         self.foot_lift_off |= o.foot_lift_off;
+        self.foot_cop_m = self.foot_cop_m.max(o.foot_cop_m);
     }
 }
 
@@ -136,6 +142,8 @@ pub struct QpSummary {
 pub struct Summary {
     /// `chair-to-stand` or `chair-to-crouch-to-stand`.
     pub motion: String,
+    /// The plant simulated: `ideal` or `rapier`.
+    pub plant: String,
     /// The plant's model.
     pub user: String,
     /// Chair height, m.
@@ -189,6 +197,9 @@ pub struct Summary {
     /// The first fault the controller reported (a sensor check or its watchdog), with its
     /// time, or null; `qp.sensor_faults` counts the ticks.
     pub first_fault: Option<String>,
+    /// The rapier plant's contacts: how far they slid, foot lift-offs and rolls (null on the
+    /// ideal plant, whose contacts cannot give way).
+    pub slip: Option<Slip>,
 }
 
 /// Why the metrics could not be computed.
@@ -345,6 +356,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
     let sc = &run.scenario;
     Ok(Summary {
         motion: sc.motion.name().to_string(),
+        plant: run.plant_kind.name().to_string(),
         user: sc.user.name(),
         chair_height_m: run.chair_height,
         user_force: sc.user_force.name(),
@@ -370,6 +382,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         nominal_final_com_height_m: nominal_final,
         stopped: run.stopped.clone(),
         first_fault: run.first_fault.clone(),
+        slip: run.slip,
     })
 }
 
@@ -390,6 +403,7 @@ fn sample_violations(
         v.friction_feet_n.y = v.friction_feet_n.y.max(w[1].abs() - mu_feet * k * w[2]);
         v.torsion_feet_nm = v.torsion_feet_nm.max(w[5].abs() - gamma * w[2]);
     }
+    v.foot_cop_m = v.foot_cop_m.max(s.foot_cop_outside_m[0]).max(s.foot_cop_outside_m[1]);
     if s.contacts == ContactSet::Sitting {
         let c = &s.gamma[12..15];
         v.friction_chair_n.x = v.friction_chair_n.x.max(c[0].abs() - mu_chair * k * c[2]);

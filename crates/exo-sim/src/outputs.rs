@@ -66,7 +66,7 @@ pub fn write_all(run: &Run, summary: &Summary, dir: &Path, root: &Path) -> Resul
 /// The short metrics table printed at the end of `exo-sim stand` and opening the report.
 pub fn metrics_table(s: &Summary) -> String {
     let v = &s.violations;
-    let rows: Vec<(String, String, String)> = vec![
+    let mut rows: Vec<(String, String, String)> = vec![
         ("max tracking error (SU)".into(), format!("{:.2e}", s.max_tracking_error), "-".into()),
         (
             "SP steady-state error".into(),
@@ -106,6 +106,19 @@ pub fn metrics_table(s: &Summary) -> String {
         ),
         ("controller faults (ticks)".into(), format!("{}", s.qp.sensor_faults), "0".into()),
     ];
+    if let Some(slip) = &s.slip {
+        let d = slip.distance_m;
+        rows.push((
+            "slip right foot / left foot / seat".into(),
+            format!("{:.4} / {:.4} / {:.4} m", d[0], d[1], d[2]),
+            "-".into(),
+        ));
+        rows.push((
+            "foot lift-offs / rolls (right, left)".into(),
+            format!("{:?} / {:?}", slip.foot_lift_offs, slip.foot_rolls),
+            "-".into(),
+        ));
+    }
     let w0 = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
     let w1 = rows.iter().map(|r| r.1.len()).max().unwrap_or(0);
     let mut out = String::new();

@@ -79,6 +79,8 @@ pub use contacts::{Anchors, ContactSet, Drift, Wrenches, GAMMA_LEN};
 pub use error::{BuildError, PlantError};
 pub use gravity::with_gravity;
 pub use guard::LiftOff;
+/// The minimum-norm corner split of the force sensors, shared with the rapier plant.
+pub(crate) use sensors::SoleSensors;
 pub use sensors::{FootSensors, Imu, Sensors, CORNERS};
 pub use settings::{Friction, PlantSettings, MAX_BAUMGARTE_OMEGA_H};
 pub use violations::Violations;
@@ -91,7 +93,6 @@ use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
 use contacts::{foot_error, ContactFrames};
 use kkt::{HeldInputs, Kkt, Vec18, VecGamma, NU, NV};
-use sensors::SoleSensors;
 
 /// Number of generalised coordinates of the plant.
 pub const NQ: usize = NV;

@@ -30,6 +30,22 @@ fn bad_input_is_refused_with_a_message() {
     refused(&["stand", "--latency", "1000"], "--latency");
     refused(&["stand", "--foot-fault", "middle:stuck"], "right|left");
     refused(&["stand", "--torque-ripple", "1.5"], "--torque-ripple");
+    refused(&["stand", "--plant", "mujoco"], "ideal or rapier");
+}
+
+#[test]
+fn the_rapier_plant_is_an_option() {
+    let dir: PathBuf = std::env::temp_dir().join(format!("exo-rapier-{}", std::process::id()));
+    let out = exo_sim(&["stand", "--plant", "rapier", "--duration", "0.1", "--out", dir.to_str().expect("utf-8 path")]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(3), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("rapier plant") && stdout.contains("slip right foot"), "{stdout}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("read")).expect("json");
+    assert_eq!(s["plant"], "rapier");
+    assert_eq!(s["slip"]["distance_m"].as_array().map(Vec::len), Some(3));
+    assert!(s["violations"]["foot_cop_m"].is_number());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -1,0 +1,50 @@
+//! Seated on the rapier plant: the first knot of the chair-to-stand motion (seated at rest)
+//! on a seat at the motion's chair height, the joints held by a PD around the pose with the
+//! ideal plant's holding torques (sitting domain) as feed-forward. Seat and feet carry the
+//! weight together, the seat force is positive and close to the ideal plant's.
+
+mod rapier_common;
+
+use exo_sim::plant::{ContactSet, Inputs, Plant, PlantSettings};
+use exo_sim::rapier_plant::RapierSettings;
+use rapier_common::{holding_torques, max_diff, model, plant, seated_knot, Pd};
+
+#[test]
+fn seated_pose_rests_on_seat_and_feet() {
+    let model = model();
+    let (q0, chair_height) = seated_knot();
+    let (u_ff, residual) = holding_torques(&model, &q0, ContactSet::Sitting);
+    assert!(residual < 1e-9, "no holding torques: residual {residual}");
+    let mut ideal = Plant::new(model.clone(), PlantSettings::default()).unwrap();
+    ideal.set_state(&q0, &[0.0; 18], 0.0).unwrap();
+    ideal.set_contacts(ContactSet::Sitting).unwrap();
+    let ideal_seat = ideal.evaluate(&Inputs::new(&u_ff, &[0.0; 3])).unwrap().wrenches.chair_fz();
+
+    let settings = RapierSettings { chair_height, ..RapierSettings::default() };
+    let mut plant = plant(&model, settings);
+    plant.set_state(&q0, &[0.0; 18], 0.0).unwrap();
+    let pd = Pd::new(&q0, u_ff, 1000.0, 20.0);
+    let mut drift: f64 = 0.0;
+    for _ in 0..500 {
+        let u = pd.torques(plant.q(), plant.v());
+        let report = plant.step(&Inputs::new(&u, &[0.0; 3])).unwrap();
+        assert!(report.touching.seat && report.touching.right_foot && report.touching.left_foot);
+        drift = drift.max(max_diff(&plant.q()[..3], &q0[..3]));
+    }
+    let s = plant.sensors().unwrap();
+    let feet: f64 = s.feet.right.iter().chain(&s.feet.left).sum();
+    let seat = s.seat_force.expect("the seat touches");
+    let weight = model.total_mass() * 9.81;
+    println!(
+        "seat {seat:.1} N (ideal plant {ideal_seat:.1} N), feet {feet:.1} N, sum {:.2} N, weight {weight:.2} N; \
+         base drift {drift:.2e} m; penetration {:.2e} m; seat slip {:.2e} m",
+        seat + feet,
+        plant.penetration(),
+        plant.slip_distance()[2]
+    );
+    assert!(seat > 0.0);
+    assert!((seat + feet - weight).abs() < 0.01 * weight, "seat + feet = {} N", seat + feet);
+    assert!((seat - ideal_seat).abs() < 0.05 * ideal_seat, "seat {seat} N vs ideal {ideal_seat} N");
+    assert!(drift < 2e-3, "the base moved {drift} m");
+    assert!(plant.slip_distance()[2] < 1e-3);
+}
