@@ -14,10 +14,11 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 // Panic-free library code (issue 8): no unwrap, expect or panic outside the tests; no indexing
-// that can panic in the modules that take outside data (the supervisor, the watchdog, the QP
-// layer, the literature fit: `deny(clippy::indexing_slicing)` at their tops). The numeric kernels
-// index fixed-size matrices within their const dimensions or dimensions checked when the
-// controller is built; the property tests and the fuzz target drive them with arbitrary sensors.
+// that can panic in the modules that take outside data (the motion loader, the supervisor, the
+// watchdog, the QP layer, the literature fit: `deny(clippy::indexing_slicing)` at their tops).
+// The numeric kernels index fixed-size matrices within their const dimensions or dimensions
+// checked when the controller is built; the property tests and the fuzz target drive them with
+// arbitrary sensors.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub use exo_dynamics;

@@ -14,14 +14,15 @@
 //! }
 //! # Ok::<(), exo_control::motion::MotionError>(())
 //! ```
+#![deny(clippy::indexing_slicing)]
 
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use mcap::read::{ChunkFlattener, Options};
-use mcap::records::Record;
+use mcap::records::{op, Record};
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use mcap::McapError;
 use serde::de::{self, DeserializeOwned, Deserializer, Unexpected, Visitor};
 use serde::Deserialize;
@@ -57,6 +58,10 @@ pub const FEEDFORWARD_INTERPOLATION: &str = "piecewise linear in t between knots
 pub const TIME_TOL: f64 = 1e-9;
 /// `zeta_torso` must equal `R(q)^T zeta_world` to this, scaled by `max(1, |zeta|)`.
 pub const ZETA_TOL: f64 = 1e-9;
+/// The longest MCAP record accepted, in a chunk or not, bytes (16 MiB; a motion file's largest
+/// record, its meta message, is a few kB). A longer declared length is [`MotionError::Corrupt`]
+/// before anything is allocated for it.
+pub const MAX_RECORD_BYTES: usize = 16 << 20;
 
 /// The topic of a domain's knots.
 pub fn knot_topic(domain: &str) -> String {
@@ -109,6 +114,21 @@ pub enum MotionError {
         file: PathBuf,
         /// What the MCAP reader found.
         source: McapError,
+    },
+    /// A length-prefixed field of a header, schema or channel record declares more bytes than
+    /// the record has left.
+    #[error("{}: corrupt MCAP file: {record} record, field {field}: {declared} bytes declared, {available} left in the record", .file.display())]
+    FieldPastRecordEnd {
+        /// The motion file.
+        file: PathBuf,
+        /// `header`, `schema` or `channel`.
+        record: &'static str,
+        /// The field (`name`, `topic`, `metadata`...; `... length` for its length prefix).
+        field: &'static str,
+        /// The bytes the field declares.
+        declared: u64,
+        /// The bytes left in the record.
+        available: u64,
     },
     /// A channel the format requires is not in the file.
     #[error("{}: channel {channel}: missing", .file.display())]
@@ -740,7 +760,7 @@ struct RawFile {
 }
 
 fn read_records(bytes: &[u8], file: &Path) -> Result<RawFile, MotionError> {
-    if bytes.len() < mcap::MAGIC.len() || &bytes[..mcap::MAGIC.len()] != mcap::MAGIC {
+    if !bytes.starts_with(mcap::MAGIC) {
         return Err(MotionError::NotMcap { file: file.to_path_buf() });
     }
     let mcap_err = |source: McapError| match source {
@@ -753,10 +773,20 @@ fn read_records(bytes: &[u8], file: &Path) -> Result<RawFile, MotionError> {
         file: file.to_path_buf(),
         source: McapError::ConflictingChannels(format!("{what} id {id} is defined twice, differently")),
     };
+    check_uncompressed_chunks(bytes).map_err(mcap_err)?;
     let mut raw = RawFile { schemas: HashMap::new(), channels: HashMap::new(), messages: HashMap::new() };
-    let reader = ChunkFlattener::new_with_options(bytes, Options::ValidateChunkCrcs.into()).map_err(mcap_err)?;
-    for record in reader {
-        match record.map_err(mcap_err)? {
+    for record in Records::new(bytes) {
+        let record = record.map_err(|e| match e {
+            RecordError::Mcap(source) => mcap_err(source),
+            RecordError::Field(f) => MotionError::FieldPastRecordEnd {
+                file: file.to_path_buf(),
+                record: f.record,
+                field: f.field,
+                declared: f.declared,
+                available: f.available,
+            },
+        })?;
+        match record {
             Record::Schema { header, .. } => {
                 let entry = (header.name, header.encoding);
                 if let Some(old) = raw.schemas.get(&header.id) {
@@ -793,6 +823,201 @@ fn read_records(bytes: &[u8], file: &Path) -> Result<RawFile, MotionError> {
         }
     }
     Ok(raw)
+}
+
+/// The header, schema, channel and message records of an MCAP file, chunks decompressed and flattened,
+/// as `mcap::read::ChunkFlattener` gives them (chunk CRCs checked), but hardened against three
+/// defects of mcap 0.26 that `fuzz/` (target `motion`) found, each from a declared length:
+/// - a record length near `u64::MAX` is added to the record header's size (an overflow panic
+///   with overflow checks on), and a chunk record's declared length is reserved before it is
+///   decompressed (an allocation of up to 2^64 bytes, which aborts): every record's length is
+///   bounded by [`MAX_RECORD_BYTES`];
+/// - a string's or a map's u32 length prefix is allocated before the bytes are read (up to
+///   4 GiB for a 7-byte record): the length-prefixed fields of header, schema and channel
+///   records are checked against the record's size first ([`check_fields`]), and the other
+///   records (indexes, statistics, attachments, metadata: nothing the loader reads) are skipped
+///   unparsed;
+/// - a record of an uncompressed chunk that runs past the chunk's end underflows the reader's
+///   count of the chunk's bytes left (an overflow panic with overflow checks on; without them the
+///   reader reads on past the chunk): [`check_uncompressed_chunks`] runs first.
+struct Records<'a> {
+    bytes: &'a [u8],
+    reader: LinearReader,
+}
+
+/// Why [`Records`] stopped.
+enum RecordError {
+    Mcap(McapError),
+    Field(FieldPastEnd),
+}
+
+impl<'a> Records<'a> {
+    fn new(bytes: &'a [u8]) -> Self {
+        let options =
+            LinearReaderOptions::default().with_validate_chunk_crcs(true).with_record_length_limit(MAX_RECORD_BYTES);
+        Records { bytes, reader: LinearReader::new_with_options(options) }
+    }
+}
+
+impl Iterator for Records<'_> {
+    type Item = Result<Record<'static>, RecordError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while let Some(event) = self.reader.next_event() {
+            match event {
+                Ok(LinearReadEvent::ReadRequest(need)) => {
+                    let (head, rest) = self.bytes.split_at(need.min(self.bytes.len()));
+                    self.reader.insert(head.len()).copy_from_slice(head);
+                    self.reader.notify_read(head.len());
+                    self.bytes = rest;
+                }
+                Ok(LinearReadEvent::Record { data, opcode }) => {
+                    if !matches!(opcode, op::HEADER | op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+                        continue;
+                    }
+                    if let Err(e) = check_fields(opcode, data) {
+                        return Some(Err(RecordError::Field(e)));
+                    }
+                    return Some(mcap::parse_record(opcode, data).map(Record::into_owned).map_err(RecordError::Mcap));
+                }
+                Err(e) => return Some(Err(RecordError::Mcap(e))),
+            }
+        }
+        None
+    }
+}
+
+/// Checks that the records of every uncompressed chunk end within the chunk (see [`Records`]);
+/// a record that does not is [`McapError::UnexpectedEoc`], "chunk ended in the middle of a
+/// record". The reader streams a chunk's records from the file whether or not the file holds
+/// the whole chunk, so a chunk cut short by the file's end is checked as far as it goes.
+/// Anything else malformed ends the check quietly: the reader reports it.
+fn check_uncompressed_chunks(bytes: &[u8]) -> Result<(), McapError> {
+    /// The first `n` bytes of `x` (a u64 length from the file) and the rest, or all of `x`.
+    fn split(x: &[u8], n: u64) -> (&[u8], &[u8]) {
+        usize::try_from(n).ok().and_then(|n| x.split_at_checked(n)).unwrap_or((x, &[]))
+    }
+    /// A record's opcode and declared length, and the bytes after them.
+    fn header(x: &[u8]) -> Option<(u8, u64, &[u8])> {
+        let (&opcode, x) = x.split_first()?;
+        let (len, x) = x.split_first_chunk::<8>()?;
+        Some((opcode, u64::from_le_bytes(*len), x))
+    }
+    let mut rest = bytes.get(mcap::MAGIC.len()..).unwrap_or_default();
+    while let Some((opcode, len, x)) = header(rest) {
+        let (body, next) = split(x, len);
+        match opcode {
+            op::FOOTER => break,
+            op::CHUNK => check_chunk_records(body)?,
+            _ => {}
+        }
+        rest = next;
+    }
+    Ok(())
+}
+
+/// [`check_uncompressed_chunks`] for one chunk record's body (as much of it as the file has):
+/// after the message start and end times, the uncompressed size and CRC (28 bytes), the
+/// compression string and the records' size, the records.
+fn check_chunk_records(chunk: &[u8]) -> Result<(), McapError> {
+    let fields = || -> Option<(&[u8], u64, &[u8])> {
+        let (_, x) = chunk.split_at_checked(28)?;
+        let (compression_len, x) = x.split_first_chunk::<4>()?;
+        let (compression, x) = x.split_at_checked(usize::try_from(u32::from_le_bytes(*compression_len)).ok()?)?;
+        let (size, x) = x.split_first_chunk::<8>()?;
+        Some((compression, u64::from_le_bytes(*size), x))
+    };
+    let Some((compression, mut left, mut x)) = fields() else { return Ok(()) };
+    if !compression.is_empty() {
+        return Ok(());
+    }
+    // Each record's opcode (1 byte), length (8) and body must fit in what is left of the chunk.
+    while left > 0 {
+        let Some((_, y)) = x.split_first() else { return Ok(()) };
+        let Some((len, y)) = y.split_first_chunk::<8>() else { return Ok(()) };
+        let len = u64::from_le_bytes(*len);
+        match len.checked_add(9) {
+            Some(n) if n <= left => left -= n,
+            _ => return Err(McapError::UnexpectedEoc),
+        }
+        match usize::try_from(len).ok().and_then(|n| y.get(n..)) {
+            Some(y) => x = y,
+            None => return Ok(()),
+        }
+    }
+    Ok(())
+}
+
+/// A length-prefixed field that declares more bytes than its record has left.
+struct FieldPastEnd {
+    record: &'static str,
+    field: &'static str,
+    declared: u64,
+    available: u64,
+}
+
+/// The fields of a record body, read front to back, each checked against what is left.
+struct Fields<'a> {
+    record: &'static str,
+    rest: &'a [u8],
+}
+
+impl<'a> Fields<'a> {
+    /// The next `n` bytes.
+    fn take(&mut self, n: usize, field: &'static str) -> Result<&'a [u8], FieldPastEnd> {
+        let (head, rest) = self.rest.split_at_checked(n).ok_or(FieldPastEnd {
+            record: self.record,
+            field,
+            declared: n as u64,
+            available: self.rest.len() as u64,
+        })?;
+        self.rest = rest;
+        Ok(head)
+    }
+
+    /// A field of a u32 length and that many bytes (an MCAP string, byte array or map).
+    fn prefixed(&mut self, field: &'static str, prefix: &'static str) -> Result<&'a [u8], FieldPastEnd> {
+        let (len, rest) = self.rest.split_first_chunk::<4>().ok_or(FieldPastEnd {
+            record: self.record,
+            field: prefix,
+            declared: 4,
+            available: self.rest.len() as u64,
+        })?;
+        self.rest = rest;
+        self.take(u32::from_le_bytes(*len) as usize, field)
+    }
+}
+
+/// Checks that every length-prefixed field of a header, schema or channel record fits in the
+/// record (the MCAP specification's layouts); a message record has none.
+fn check_fields(opcode: u8, body: &[u8]) -> Result<(), FieldPastEnd> {
+    match opcode {
+        op::HEADER => {
+            let mut f = Fields { record: "header", rest: body };
+            f.prefixed("profile", "profile length")?;
+            f.prefixed("library", "library length")?;
+        }
+        op::SCHEMA => {
+            let mut f = Fields { record: "schema", rest: body };
+            f.take(2, "id")?;
+            f.prefixed("name", "name length")?;
+            f.prefixed("encoding", "encoding length")?;
+            f.prefixed("data", "data length")?;
+        }
+        op::CHANNEL => {
+            let mut f = Fields { record: "channel", rest: body };
+            f.take(4, "id, schema_id")?;
+            f.prefixed("topic", "topic length")?;
+            f.prefixed("message_encoding", "message_encoding length")?;
+            let mut map = Fields { record: "channel", rest: f.prefixed("metadata", "metadata length")? };
+            while !map.rest.is_empty() {
+                map.prefixed("metadata key", "metadata key length")?;
+                map.prefixed("metadata value", "metadata value length")?;
+            }
+        }
+        _ => {}
+    }
+    Ok(())
 }
 
 // -- JSON -------------------------------------------------------------------------------
@@ -842,8 +1067,7 @@ fn quote_nonfinite(text: &str) -> Cow<'_, str> {
     let b = text.as_bytes();
     let mut out = String::with_capacity(text.len() + 16);
     let (mut i, mut start, mut in_string, mut escaped) = (0, 0, false, false);
-    while i < b.len() {
-        let c = b[i];
+    while let Some(&c) = b.get(i) {
         if in_string {
             if escaped {
                 escaped = false;
@@ -860,7 +1084,8 @@ fn quote_nonfinite(text: &str) -> Cow<'_, str> {
             i += 1;
             continue;
         }
-        let token = ["NaN", "Infinity", "-Infinity"].into_iter().find(|t| b[i..].starts_with(t.as_bytes()));
+        let rest = b.get(i..).unwrap_or_default();
+        let token = ["NaN", "Infinity", "-Infinity"].into_iter().find(|t| rest.starts_with(t.as_bytes()));
         if let Some(t) = token {
             out.push_str(&text[start..i]);
             out.push('"');
@@ -1098,7 +1323,7 @@ impl At<'_> {
             if n.is_empty() {
                 return Err(self.invalid(format!("{field}[{i}]"), "empty"));
             }
-            if names[..i].contains(n) {
+            if names.iter().take(i).any(|m| m == n) {
                 return Err(self.invalid(format!("{field}[{i}]"), format!("duplicate name `{n}`")));
             }
         }
@@ -1137,8 +1362,9 @@ fn polygon(at: &At<'_>, pts: &[Vec<Num>], field: &str) -> Result<Vec<[f64; 2]>, 
         pts.iter().enumerate().map(|(i, p)| at.array::<2>(p, &format!("{field}[{i}]"))).collect::<Result<_, _>>()?;
     let n = pts.len();
     let mut area = 0.0;
-    for i in 0..n {
-        let ([x0, y0], [x1, y1], [x2, y2]) = (pts[i], pts[(i + 1) % n], pts[(i + 2) % n]);
+    let next = pts.iter().cycle().skip(1);
+    let after = pts.iter().cycle().skip(2);
+    for (i, ((&[x0, y0], &[x1, y1]), &[x2, y2])) in pts.iter().zip(next).zip(after).enumerate() {
         area += x0 * y1 - x1 * y0;
         if (x1 - x0) * (y2 - y1) - (y1 - y0) * (x2 - x1) < -1e-12 {
             return Err(
@@ -1162,11 +1388,10 @@ fn torso_rotation_transpose_times(q: &[f64; NQ], v: &[f64; 3]) -> [f64; 3] {
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
         [-sp, cp * sr, cp * cr],
     ];
-    let mut out = [0.0; 3];
-    for (j, o) in out.iter_mut().enumerate() {
-        *o = (0..3).map(|i| r[i][j] * v[i]).sum();
-    }
-    out
+    // R^T v.
+    let [[a, b, c], [d, e, f], [g, h, k]] = r;
+    let [v0, v1, v2] = *v;
+    [a * v0 + d * v1 + g * v2, b * v0 + e * v1 + h * v2, c * v0 + f * v1 + k * v2]
 }
 
 /// The meta before its domains' channels are read.
@@ -1251,7 +1476,7 @@ fn check_meta(at: &At<'_>, w: WireMeta) -> Result<MetaParts, MotionError> {
 
     let f = &w.urdf.file;
     let b = f.as_bytes();
-    let drive = b.len() >= 2 && b[0].is_ascii_alphabetic() && b[1] == b':';
+    let drive = matches!(b, [d, b':', ..] if d.is_ascii_alphabetic());
     if f.is_empty() || f.starts_with('/') || f.contains('\\') || drive {
         return Err(at.invalid("urdf.file", format!("expected a repository-relative path with '/', found `{f}`")));
     }
@@ -1475,7 +1700,10 @@ fn channel_messages<'r>(
     if ids.next().is_some() {
         return Err(MotionError::DuplicateChannel { file: file.to_path_buf(), channel: topic.to_string() });
     }
-    let ch = &raw.channels[&id];
+    let ch = raw
+        .channels
+        .get(&id)
+        .ok_or_else(|| MotionError::MissingChannel { file: file.to_path_buf(), channel: topic.to_string() })?;
     let (name, encoding) = match raw.schemas.get(&ch.schema_id) {
         Some((n, e)) => (n.as_str(), e.as_str()),
         None => ("(none)", ""),
@@ -1515,10 +1743,25 @@ fn channel_messages<'r>(
     Ok(messages)
 }
 
+/// The one message of a channel that must hold exactly one.
+fn single_message<'r>(
+    raw: &'r RawFile,
+    file: &Path,
+    topic: &str,
+    schema: &'static str,
+) -> Result<&'r RawMessage, MotionError> {
+    channel_messages(raw, file, topic, schema, Some(1))?.first().ok_or_else(|| MotionError::MessageCount {
+        file: file.to_path_buf(),
+        channel: topic.to_string(),
+        expected: 1,
+        found: 0,
+    })
+}
+
 fn parse(raw: &RawFile, file: &Path) -> Result<Motion, MotionError> {
-    let meta_msgs = channel_messages(raw, file, META_TOPIC, SCHEMA_META, Some(1))?;
+    let meta_msg = single_message(raw, file, META_TOPIC, SCHEMA_META)?;
     let at = At { file, channel: META_TOPIC, index: 0 };
-    let MetaParts { meta, domains: wire_domains } = check_meta(&at, at.parse::<WireMeta>(&meta_msgs[0].data)?)?;
+    let MetaParts { meta, domains: wire_domains } = check_meta(&at, at.parse::<WireMeta>(&meta_msg.data)?)?;
 
     let mut domains = Vec::with_capacity(wire_domains.len());
     for (i, (d, contacts, guard, zmp_polygon)) in wire_domains.into_iter().enumerate() {
@@ -1533,9 +1776,9 @@ fn parse(raw: &RawFile, file: &Path) -> Result<Motion, MotionError> {
         let topic = knot_topic(&d.name);
         let msgs = channel_messages(raw, file, &topic, SCHEMA_KNOT, None)?;
         let vc_t = vc_topic(&d.name);
-        let vc_msgs = channel_messages(raw, file, &vc_t, SCHEMA_VC, Some(1))?;
+        let vc_msg = single_message(raw, file, &vc_t, SCHEMA_VC)?;
         let bz_t = bezier_topic(&d.name);
-        let bz_msgs = channel_messages(raw, file, &bz_t, SCHEMA_BEZIER, Some(1))?;
+        let bz_msg = single_message(raw, file, &bz_t, SCHEMA_BEZIER)?;
         if msgs.len() != info.n_knots {
             return Err(MotionError::MessageCount {
                 file: file.to_path_buf(),
@@ -1551,9 +1794,9 @@ fn parse(raw: &RawFile, file: &Path) -> Result<Motion, MotionError> {
             knots.push(check_knot(&at, at.parse::<WireKnot>(&m.data)?, &info, m.log_time, previous)?);
         }
         let at = At { file, channel: &vc_t, index: 0 };
-        let virtual_constraints = check_vc(&at, at.parse::<WireVc>(&vc_msgs[0].data)?)?;
+        let virtual_constraints = check_vc(&at, at.parse::<WireVc>(&vc_msg.data)?)?;
         let at = At { file, channel: &bz_t, index: 0 };
-        let bezier = check_bezier(&at, at.parse::<WireBezier>(&bz_msgs[0].data)?, &info, &virtual_constraints.outputs)?;
+        let bezier = check_bezier(&at, at.parse::<WireBezier>(&bz_msg.data)?, &info, &virtual_constraints.outputs)?;
         domains.push(Domain {
             index: i,
             t_start: info.t_start,

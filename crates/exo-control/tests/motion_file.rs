@@ -614,3 +614,145 @@ fn loads_from_memory_too() {
     let m = Motion::from_bytes(&bytes, "in-memory").expect("loads");
     assert_eq!(m.file, PathBuf::from("in-memory"));
 }
+
+// -- inputs found by fuzzing (`fuzz/`, target `motion`) ------------------------------------
+
+/// The MCAP magic and one record: opcode, declared length (u64, little-endian), body.
+fn one_record(opcode: u8, len: u64, body: &[u8]) -> Vec<u8> {
+    let mut bytes = mcap::MAGIC.to_vec();
+    bytes.push(opcode);
+    bytes.extend(len.to_le_bytes());
+    bytes.extend(body);
+    bytes
+}
+
+/// A zstd frame holding `data` in one stored (raw) block: a valid zstd chunk without a compressor.
+fn zstd_stored(data: &[u8]) -> Vec<u8> {
+    // Magic, frame header descriptor 0 (no content size, no checksum), window descriptor 0
+    // (1 KiB), then the block header: last block, raw, its size.
+    assert!(data.len() <= 1024);
+    let mut frame = vec![0x28, 0xb5, 0x2f, 0xfd, 0x00, 0x00];
+    frame.extend(&(1 | (data.len() as u32) << 3).to_le_bytes()[..3]);
+    frame.extend(data);
+    frame
+}
+
+#[test]
+fn a_record_length_near_u64_max_is_an_error() {
+    // The 17-byte input the fuzzer minimised to: a header record declaring 2^64 - 1 bytes. The
+    // reader added it to the record header's 9 bytes: an overflow panic with overflow checks on.
+    let bytes = one_record(0x01, u64::MAX, &[]);
+    assert_eq!(bytes.len(), 17);
+    let e = Motion::from_bytes(&bytes, "huge_record.mcap").expect_err("a record longer than the file");
+    assert!(
+        matches!(
+            &e,
+            MotionError::Corrupt { source: mcap::McapError::RecordTooLarge { opcode: 0x01, len: u64::MAX }, .. }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().starts_with("huge_record.mcap: corrupt MCAP file"), "{e}");
+}
+
+#[test]
+fn a_chunk_record_of_absurd_length_is_an_error_not_an_allocation() {
+    // A zstd chunk whose first record (a schema) declares 2^60 bytes: the reader reserved that
+    // much before decompressing it, and the allocation aborted the process.
+    let inner = one_record(0x03, 1 << 60, &[]).split_off(mcap::MAGIC.len());
+    let compressed = zstd_stored(&inner);
+    let mut chunk = Vec::new();
+    for x in [0u64, 0, inner.len() as u64] {
+        chunk.extend(x.to_le_bytes()); // message start and end times, uncompressed size
+    }
+    chunk.extend(0u32.to_le_bytes()); // uncompressed CRC: none
+    chunk.extend(4u32.to_le_bytes());
+    chunk.extend(b"zstd");
+    chunk.extend((compressed.len() as u64).to_le_bytes());
+    chunk.extend(&compressed);
+    let bytes = one_record(0x06, chunk.len() as u64, &chunk);
+    assert!(bytes.len() < 100);
+    let e = Motion::from_bytes(&bytes, "huge_chunk_record.mcap").expect_err("an absurd record in a chunk");
+    assert!(
+        matches!(&e, MotionError::Corrupt { source: mcap::McapError::RecordTooLarge { opcode: 0x03, len }, .. } if *len == 1 << 60),
+        "{e:?}"
+    );
+    assert!(e.to_string().starts_with("huge_chunk_record.mcap: corrupt MCAP file"), "{e}");
+}
+
+#[test]
+fn records_up_to_the_limit_still_load() {
+    // The committed motions, whose records are far below MAX_RECORD_BYTES, load as before.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for f in ["trajectories/chair_to_stand.mcap", "trajectories/chair_to_crouch_to_stand.mcap"] {
+        Motion::load(root.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+    }
+    assert_eq!(exo_control::motion::MAX_RECORD_BYTES, 16 << 20);
+}
+
+#[test]
+fn a_string_longer_than_its_record_is_an_error_not_an_allocation() {
+    // The 28-byte input the fuzzer minimised to: a 7-byte header record whose profile string
+    // declares 2^32 - 1 bytes; the record parser allocated them (4 GiB) before reading.
+    let mut bytes = one_record(0x01, 7, &[0xff, 0xff, 0xff, 0xff, 0x30, 0x0d, 0x0a]);
+    bytes.extend([0x00, 0x65, 0x3e, 0x0a]);
+    assert_eq!(bytes.len(), 28);
+    let e = Motion::from_bytes(&bytes, "huge_string.mcap").expect_err("a string longer than its record");
+    assert!(
+        matches!(
+            &e,
+            MotionError::FieldPastRecordEnd {
+                record: "header",
+                field: "profile",
+                declared: 0xffff_ffff,
+                available: 3,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "huge_string.mcap: corrupt MCAP file: header record, field profile: 4294967295 bytes declared, 3 left in the record"
+    );
+    // The same in a channel record (id, schema id, then the topic), and in a schema record's name.
+    let channel = [&[1, 0, 1, 0][..], &u32::MAX.to_le_bytes(), b"/motion"].concat();
+    let e = Motion::from_bytes(&one_record(0x04, channel.len() as u64, &channel), "c.mcap").expect_err("channel");
+    assert!(matches!(&e, MotionError::FieldPastRecordEnd { record: "channel", field: "topic", .. }), "{e:?}");
+    let metadata = [&[1, 0, 1, 0][..], &[1, 0, 0, 0], b"t", &[0; 4], &[9, 0, 0, 0], &[1, 0, 0, 0], b"k"].concat();
+    let e = Motion::from_bytes(&one_record(0x04, metadata.len() as u64, &metadata), "m.mcap").expect_err("metadata");
+    assert!(matches!(&e, MotionError::FieldPastRecordEnd { record: "channel", field: "metadata", .. }), "{e:?}");
+    let schema = [&[1, 0][..], &[0, 0, 0, 0x80], b"exo"].concat();
+    let e = Motion::from_bytes(&one_record(0x03, schema.len() as u64, &schema), "s.mcap").expect_err("schema");
+    assert!(
+        matches!(&e, MotionError::FieldPastRecordEnd { record: "schema", field: "name", declared: 0x8000_0000, .. }),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_record_running_past_its_uncompressed_chunk_is_an_error() {
+    // An uncompressed chunk of 9 bytes holding the start of a record that declares 20 more, and
+    // 20 bytes after the chunk: the reader took them and its count of the chunk's bytes left
+    // went below zero (an overflow panic with overflow checks on).
+    let inner = one_record(0x80, 20, &[]).split_off(mcap::MAGIC.len());
+    let mut chunk = Vec::new();
+    for x in [0u64, 0, inner.len() as u64] {
+        chunk.extend(x.to_le_bytes()); // message start and end times, uncompressed size
+    }
+    chunk.extend(0u32.to_le_bytes()); // uncompressed CRC: none
+    chunk.extend(0u32.to_le_bytes()); // compression: none
+    chunk.extend((inner.len() as u64).to_le_bytes());
+    chunk.extend(&inner);
+    let mut bytes = one_record(0x06, chunk.len() as u64, &chunk);
+    bytes.extend([0; 20]);
+    assert_eq!(bytes.len(), 86);
+    let e = Motion::from_bytes(&bytes, "overrun.mcap").expect_err("a record past its chunk");
+    assert!(matches!(&e, MotionError::Corrupt { source: mcap::McapError::UnexpectedEoc, .. }), "{e:?}");
+    assert!(e.to_string().starts_with("overrun.mcap: corrupt MCAP file: Chunk ended in the middle of a record"), "{e}");
+    // The same in a chunk record the file cuts short (it declares 7650 bytes, as the fuzzer's
+    // input did): the reader streams the chunk's records all the same.
+    let mut cut = one_record(0x06, 7650, &chunk);
+    cut.extend([0; 20]);
+    let e = Motion::from_bytes(&cut, "overrun_cut.mcap").expect_err("a record past its chunk");
+    assert!(matches!(&e, MotionError::Corrupt { source: mcap::McapError::UnexpectedEoc, .. }), "{e:?}");
+}

@@ -1,8 +1,9 @@
 //! Centre of mass of the whole tree, its Jacobian (3 x nv) and its `Jdot qdot`.
 
-use crate::data::Data;
+use crate::data::{at, at_mut, Data};
 use crate::error::DynError;
-use crate::frames::check_shape;
+use crate::frames::{check_shape, set_rows};
+
 use crate::kinematics::{forward_kinematics, velocity_products};
 use crate::model::Model;
 use nalgebra::{DMatrixViewMut, Vector3};
@@ -11,9 +12,8 @@ use nalgebra::{DMatrixViewMut, Vector3};
 pub fn center_of_mass(model: &Model, data: &mut Data, q: &[f64]) -> Result<Vector3<f64>, DynError> {
     forward_kinematics(model, data, q)?;
     let mut mc = Vector3::zeros();
-    for i in 1..model.njoints() {
-        let inertia = &model.inertias[i];
-        mc += data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
+    for b in model.bodies() {
+        mc += at(&data.o_m_i, b.index)?.act_point(&b.inertia.com) * b.inertia.mass;
     }
     Ok(mc / total_mass(model)?)
 }
@@ -29,23 +29,21 @@ pub fn com_jacobian(
 ) -> Result<(), DynError> {
     check_shape(out, 3, model.nv())?;
     forward_kinematics(model, data, q)?;
-    let n = model.njoints();
-    for i in 0..n {
-        let inertia = &model.inertias[i];
-        data.subtree_mass[i] = inertia.mass;
-        data.subtree_mc[i] = data.o_m_i[i].act_point(&inertia.com) * inertia.mass;
+    // Every body, the universe's too (its mass is not summed into the total).
+    for (i, inertia) in model.inertias().enumerate() {
+        *at_mut(&mut data.subtree_mass, i)? = inertia.mass;
+        *at_mut(&mut data.subtree_mc, i)? = at(&data.o_m_i, i)?.act_point(&inertia.com) * inertia.mass;
     }
+
     let total = total_mass(model)?;
-    for i in (1..n).rev() {
-        let s = model.joints[i].world_subspace(&data.o_m_i[i]);
-        let col = (s.linear * data.subtree_mass[i] + s.angular.cross(&data.subtree_mc[i])) / total;
-        for r in 0..3 {
-            out[(r, i - 1)] = col[r];
-        }
-        let p = model.parents[i];
-        let (m, mc) = (data.subtree_mass[i], data.subtree_mc[i]);
-        data.subtree_mass[p] += m;
-        data.subtree_mc[p] += mc;
+    for b in model.bodies().rev() {
+        let (i, p) = (b.index, b.parent);
+        let s = b.joint.world_subspace(at(&data.o_m_i, i)?);
+        let (m, mc) = (*at(&data.subtree_mass, i)?, *at(&data.subtree_mc, i)?);
+        let col = (s.linear * m + s.angular.cross(&mc)) / total;
+        set_rows(out, 0, i - 1, &col)?;
+        *at_mut(&mut data.subtree_mass, p)? += m;
+        *at_mut(&mut data.subtree_mc, p)? += mc;
     }
     Ok(())
 }
@@ -55,16 +53,16 @@ pub fn com_jacobian(
 pub fn com_jdot_qdot(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<Vector3<f64>, DynError> {
     velocity_products(model, data, q, v)?;
     let mut acc = Vector3::zeros();
-    for i in 1..model.njoints() {
-        let inertia = &model.inertias[i];
+    for b in model.bodies() {
+        let (i, inertia) = (b.index, b.inertia);
         if inertia.mass == 0.0 {
             continue;
         }
         // Classical acceleration of the body's centre of mass, in the body frame.
-        let (vi, ai, c) = (&data.v[i], &data.a[i], &inertia.com);
+        let (vi, ai, c) = (at(&data.v, i)?, at(&data.a, i)?, &inertia.com);
         let vel = vi.linear + vi.angular.cross(c);
         let a_c = ai.linear + ai.angular.cross(c) + vi.angular.cross(&vel);
-        acc += data.o_m_i[i].rotation * a_c * inertia.mass;
+        acc += at(&data.o_m_i, i)?.rotation * a_c * inertia.mass;
     }
     Ok(acc / total_mass(model)?)
 }

@@ -2,8 +2,7 @@
 //! 2008, Table 6.2), run in world axes about the world origin so that composite inertias add
 //! without transforms and each entry is one dot product `S_j . (Ic_i S_i)`.
 
-use crate::data::Data;
-
+use crate::data::{at, at_mut, Data};
 use crate::error::DynError;
 use crate::kinematics::forward_kinematics;
 use crate::model::Model;
@@ -15,38 +14,38 @@ use nalgebra::DMatrix;
 /// keep the zero of [`Data::new`]. Allocation-free.
 pub fn crba<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>, DynError> {
     forward_kinematics(model, data, q)?;
-    let n = model.njoints();
     let nv = model.nv();
-    for i in 1..n {
-        let omi = &data.o_m_i[i];
-        data.o_s[i] = model.joints[i].world_subspace(omi);
-        let inertia = &model.inertias[i];
-        data.o_ic[i] =
-            if inertia.mass > 0.0 { OriginInertia::from_body(inertia, omi) } else { OriginInertia::default() };
+    for b in model.bodies() {
+        let omi = at(&data.o_m_i, b.index)?;
+        let os = b.joint.world_subspace(omi);
+        let inertia = b.inertia;
+        let oic = if inertia.mass > 0.0 { OriginInertia::from_body(inertia, omi) } else { OriginInertia::default() };
+        *at_mut(&mut data.o_s, b.index)? = os;
+        *at_mut(&mut data.o_ic, b.index)? = oic;
     }
     // Rows below `stop` are the floating base's translations, filled without dot products.
     let stop = if model.has_floating_base() { 3 } else { 0 };
     let m = data.mass_matrix.as_mut_slice();
-    for i in (1..n).rev() {
-        let f = data.o_ic[i].mul_motion(&data.o_s[i]);
+    for b in model.bodies().rev() {
+        let i = b.index;
+        let f = at(&data.o_ic, i)?.mul_motion(at(&data.o_s, i)?);
         // Row and column i - 1 at i and its ancestors.
         let mut j = i;
         while j > stop {
-            let dij = data.o_s[j].dot(&f);
-            m[(i - 1) * nv + j - 1] = dij;
-            m[(j - 1) * nv + i - 1] = dij;
-            j = model.parents[j];
+            let dij = at(&data.o_s, j)?.dot(&f);
+            *at_mut(m, (i - 1) * nv + j - 1)? = dij;
+            *at_mut(m, (j - 1) * nv + i - 1)? = dij;
+            j = model.parent_of(j)?;
         }
         // Floating base: the subspaces of base_x, base_y, base_z are the world axes, so
-        // their rows are the components of the world force.
-        for k in 0..j {
-            m[(i - 1) * nv + k] = f.force[k];
-            m[k * nv + i - 1] = f.force[k];
+        // their rows are the components of the world force (j <= 3 here).
+        for (k, &fk) in f.force.iter().enumerate().take(j) {
+            *at_mut(m, (i - 1) * nv + k)? = fk;
+            *at_mut(m, k * nv + i - 1)? = fk;
         }
-        let p = model.parents[i];
-        if p != 0 {
-            let ic = data.o_ic[i];
-            data.o_ic[p] += ic;
+        if b.parent != 0 {
+            let ic = *at(&data.o_ic, i)?;
+            *at_mut(&mut data.o_ic, b.parent)? += ic;
         }
     }
     Ok(&data.mass_matrix)

@@ -1,6 +1,7 @@
 //! The preallocated workspace of the algorithms: every buffer they write, sized once from a
 //! [`Model`]. After [`Data::new`] no algorithm allocates.
 
+use crate::error::DynError;
 use crate::model::Model;
 use crate::spatial::{Force, Motion, OriginInertia, Se3};
 use alloc::vec;
@@ -83,6 +84,56 @@ impl Data {
             model_id: model.id,
         }
     }
+}
+
+/// Entry `i` of one of a [`Data`]'s buffers.
+///
+/// Every buffer has the length [`Data::new`] gave it from the model (njoints, or nv for the
+/// coordinate vectors), the algorithms check that a `Data` is their model's before they touch
+/// it, and they index bodies below njoints (parents below their children) and coordinates
+/// below nv: the error is unreachable. It stands in for the panic of `xs[i]` at the same cost
+/// (one bounds check, its failure branch marked cold so that the hot path is laid out and
+/// inlined as with `xs[i]`).
+#[inline(always)]
+pub(crate) fn at<T>(xs: &[T], i: usize) -> Result<&T, DynError> {
+    match xs.get(i) {
+        Some(x) => Ok(x),
+        None => Err(unreachable_index()),
+    }
+}
+
+/// The mutable form of [`at`].
+#[inline(always)]
+pub(crate) fn at_mut<T>(xs: &mut [T], i: usize) -> Result<&mut T, DynError> {
+    match xs.get_mut(i) {
+        Some(x) => Ok(x),
+        None => Err(unreachable_index()),
+    }
+}
+
+/// Coordinate `k` of the input `arg` (`q`, `v`, ...), whose length the caller has checked
+/// against nv (so the error, the length mismatch, is unreachable).
+#[inline(always)]
+pub(crate) fn coord(x: &[f64], arg: &'static str, k: usize) -> Result<f64, DynError> {
+    match x.get(k) {
+        Some(&xk) => Ok(xk),
+        None => Err(cold(DynError::SizeMismatch { arg, expected: k + 1, got: x.len() })),
+    }
+}
+
+/// The error of an index past a buffer of a [`Data`] (see [`at`]).
+#[cold]
+#[inline(never)]
+fn unreachable_index() -> DynError {
+    DynError::DataMismatch
+}
+
+/// Passes `e` through a cold call: the branch that reaches it is then laid out and weighed as
+/// unlikely, as a panic's would be.
+#[cold]
+#[inline(never)]
+pub(crate) fn cold(e: DynError) -> DynError {
+    e
 }
 
 impl Data {

@@ -1,6 +1,6 @@
 //! Kinetic and potential energy of the tree (the simulator's conservation checks).
 
-use crate::data::Data;
+use crate::data::{at, Data};
 use crate::error::DynError;
 use crate::kinematics::velocity_products;
 use crate::model::Model;
@@ -9,9 +9,9 @@ use crate::model::Model;
 pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<f64, DynError> {
     velocity_products(model, data, q, v)?;
     let mut e = 0.0;
-    for i in 1..model.njoints() {
-        let vi = &data.v[i];
-        e += 0.5 * vi.dot(&model.inertias[i].mul_motion(vi));
+    for b in model.bodies() {
+        let vi = at(&data.v, b.index)?;
+        e += 0.5 * vi.dot(&b.inertia.mul_motion(vi));
     }
     Ok(e)
 }
@@ -20,9 +20,10 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> R
 pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64, DynError> {
     crate::kinematics::forward_kinematics(model, data, q)?;
     let mut e = 0.0;
-    for i in 1..model.njoints() {
-        let inertia = &model.inertias[i];
-        e -= inertia.mass * model.gravity.dot(&data.o_m_i[i].act_point(&inertia.com));
+    for b in model.bodies() {
+        let inertia = b.inertia;
+        e -= inertia.mass * model.gravity.dot(&at(&data.o_m_i, b.index)?.act_point(&inertia.com));
     }
+
     Ok(e)
 }

@@ -2,7 +2,8 @@
 //! `[linear; angular]`, world-aligned axes at the frame origin) and the matching
 //! `Jdot qdot` (the frame's classical acceleration when `qddot = 0`).
 
-use crate::data::Data;
+use crate::data::{at, Data};
+
 use crate::error::{check_len, DynError};
 use crate::kinematics::{body_pose, forward_kinematics, velocity_products};
 use crate::model::{FrameId, Model};
@@ -13,7 +14,7 @@ use nalgebra::{DMatrixViewMut, Vector3, Vector6};
 pub fn frame_placement(model: &Model, data: &mut Data, q: &[f64], id: FrameId) -> Result<Se3, DynError> {
     let frame = model.frame(id)?;
     forward_kinematics(model, data, q)?;
-    Ok(body_pose(data, frame.parent).compose(&frame.placement))
+    Ok(body_pose(data, frame.parent)?.compose(&frame.placement))
 }
 
 /// The world position of `point` (given in the coordinates of frame `id`).
@@ -24,7 +25,7 @@ fn point_world(
     point: &Vector3<f64>,
 ) -> Result<(usize, Vector3<f64>), DynError> {
     let frame = model.frame(id)?;
-    let omf = body_pose(data, frame.parent).compose(&frame.placement);
+    let omf = body_pose(data, frame.parent)?.compose(&frame.placement);
     Ok((frame.parent, omf.act_point(point)))
 }
 
@@ -38,7 +39,7 @@ pub fn frame_velocity(
 ) -> Result<Vector6<f64>, DynError> {
     velocity_products(model, data, q, v)?;
     let (body, p) = point_world(model, data, id, &Vector3::zeros())?;
-    let ov = body_pose(data, body).act_motion(&data.v[body]);
+    let ov = body_pose(data, body)?.act_motion(at(&data.v, body)?);
     let lin = ov.linear + ov.angular.cross(&p);
     Ok(Vector6::new(lin.x, lin.y, lin.z, ov.angular.x, ov.angular.y, ov.angular.z))
 }
@@ -56,8 +57,7 @@ pub fn frame_jacobian(
     check_shape(out, 6, model.nv())?;
     forward_kinematics(model, data, q)?;
     let (body, p) = point_world(model, data, id, &Vector3::zeros())?;
-    jacobian_columns(model, data, body, &p, out, true);
-    Ok(())
+    jacobian_columns(model, data, body, &p, out, true)
 }
 
 /// Writes the 3 x nv Jacobian of the world position of `point` (coordinates in frame `id`)
@@ -73,8 +73,7 @@ pub fn point_jacobian(
     check_shape(out, 3, model.nv())?;
     forward_kinematics(model, data, q)?;
     let (body, p) = point_world(model, data, id, point)?;
-    jacobian_columns(model, data, body, &p, out, false);
-    Ok(())
+    jacobian_columns(model, data, body, &p, out, false)
 }
 
 /// `Jdot qdot` of frame `id`: its classical acceleration `[linear; angular]` (world axes)
@@ -99,7 +98,7 @@ pub fn point_jdot_qdot(
     point: &Vector3<f64>,
 ) -> Result<Vector3<f64>, DynError> {
     let a = point_jdot_qdot_impl(model, data, q, v, id, point)?;
-    Ok(Vector3::new(a[0], a[1], a[2]))
+    Ok(Vector3::new(a.x, a.y, a.z))
 }
 
 fn point_jdot_qdot_impl(
@@ -112,9 +111,9 @@ fn point_jdot_qdot_impl(
 ) -> Result<Vector6<f64>, DynError> {
     velocity_products(model, data, q, v)?;
     let (body, p) = point_world(model, data, id, point)?;
-    let omi = body_pose(data, body);
-    let ov = omi.act_motion(&data.v[body]);
-    let oa = omi.act_motion(&data.a[body]);
+    let omi = body_pose(data, body)?;
+    let ov = omi.act_motion(at(&data.v, body)?);
+    let oa = omi.act_motion(at(&data.a, body)?);
     let vel = ov.linear + ov.angular.cross(&p);
     let lin = oa.linear + oa.angular.cross(&p) + ov.angular.cross(&vel);
     Ok(Vector6::new(lin.x, lin.y, lin.z, oa.angular.x, oa.angular.y, oa.angular.z))
@@ -129,21 +128,40 @@ fn jacobian_columns(
     p: &Vector3<f64>,
     out: &mut DMatrixViewMut<'_, f64>,
     angular: bool,
-) {
+) -> Result<(), DynError> {
     out.fill(0.0);
     let mut j = body;
     while j != 0 {
-        let s = model.joints[j].world_subspace(body_pose(data, j));
+        let joint = model.joint(j).ok_or(DynError::UnknownJoint { index: j })?;
+        let s = joint.world_subspace(body_pose(data, j)?);
         let lin = s.linear + s.angular.cross(p);
-        let col = j - 1;
-        for r in 0..3 {
-            out[(r, col)] = lin[r];
-            if angular {
-                out[(r + 3, col)] = s.angular[r];
-            }
+        set_rows(out, 0, j - 1, &lin)?;
+        if angular {
+            set_rows(out, 3, j - 1, &s.angular)?;
         }
-        j = model.parents[j];
+        j = model.parent_of(j)?;
     }
+    Ok(())
+}
+
+/// Writes `x` into rows `row..row + 3` of column `col` of `out`, whose shape the caller has
+/// checked (so the error, the shape's, is unreachable).
+#[inline]
+pub(crate) fn set_rows(
+    out: &mut DMatrixViewMut<'_, f64>,
+    row: usize,
+    col: usize,
+    x: &Vector3<f64>,
+) -> Result<(), DynError> {
+    let (rows, cols) = out.shape();
+    for (r, &xr) in x.iter().enumerate() {
+        *out.get_mut((row + r, col)).ok_or(DynError::SizeMismatch {
+            arg: "out",
+            expected: (row + 3) * (col + 1),
+            got: rows * cols,
+        })? = xr;
+    }
+    Ok(())
 }
 
 pub(crate) fn check_shape(out: &DMatrixViewMut<'_, f64>, rows: usize, cols: usize) -> Result<(), DynError> {

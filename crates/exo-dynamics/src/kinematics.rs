@@ -1,7 +1,7 @@
 //! Forward kinematics: body poses in the world (`oMi`) and, at the velocity level, body
 //! twists and the velocity-product accelerations used by the `Jdot qdot` terms.
 
-use crate::data::Data;
+use crate::data::{at, at_mut, coord, Data};
 use crate::error::{check_input, DynError};
 use crate::model::Model;
 use crate::spatial::{Motion, Se3};
@@ -16,18 +16,25 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
     if data.kin_valid && data.kin_q.as_slice() == q {
         return Ok(());
     }
-    for i in 1..model.njoints() {
-        let joint = &model.joints[i];
-        let li = joint.placed(&model.placements[i], model.rot_identity[i], &joint.displacement(q[i - 1]));
-        let p = model.parents[i];
-        data.o_m_i[i] = if p == 0 {
+    // Stale until the pass completes (it cannot fail past the checks above, but an early
+    // return must not leave a half-written cache marked valid).
+    data.kin_valid = false;
+    // `q` has one coordinate per body (checked above).
+    for (b, &qi) in model.bodies().zip(q) {
+        let li = b.joint.placed(b.placement, b.rot_identity, &b.joint.displacement(qi));
+        let p = b.parent;
+        let omi = if p == 0 {
             li
-        } else if model.world_rot_identity[p] {
-            Se3::new(li.rotation, data.o_m_i[p].translation + li.translation)
         } else {
-            data.o_m_i[p].compose(&li)
+            let omp = at(&data.o_m_i, p)?;
+            if model.world_rot_identity(p)? {
+                Se3::new(li.rotation, omp.translation + li.translation)
+            } else {
+                omp.compose(&li)
+            }
         };
-        data.li_m_i[i] = li;
+        *at_mut(&mut data.o_m_i, b.index)? = omi;
+        *at_mut(&mut data.li_m_i, b.index)? = li;
     }
     data.kin_q.copy_from_slice(q);
     data.kin_valid = true;
@@ -43,9 +50,9 @@ pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Res
         return Ok(());
     }
     data.kin_valid = false;
-    for i in 1..model.njoints() {
-        let joint = &model.joints[i];
-        data.li_m_i[i] = joint.placed(&model.placements[i], model.rot_identity[i], &joint.displacement(q[i - 1]));
+    // `q` has one coordinate per body (checked above).
+    for (b, &qi) in model.bodies().zip(q) {
+        *at_mut(&mut data.li_m_i, b.index)? = b.joint.placed(b.placement, b.rot_identity, &b.joint.displacement(qi));
     }
     Ok(())
 }
@@ -61,8 +68,9 @@ fn check_data(model: &Model, data: &Data) -> Result<(), DynError> {
 }
 
 /// The pose of body `joint` in the world after [`forward_kinematics`].
-pub(crate) fn body_pose(data: &Data, joint: usize) -> &Se3 {
-    &data.o_m_i[joint]
+#[inline]
+pub(crate) fn body_pose(data: &Data, joint: usize) -> Result<&Se3, DynError> {
+    at(&data.o_m_i, joint)
 }
 
 /// Body twists `v_i` and the accelerations `a_i` the bodies would have for zero joint
@@ -71,15 +79,16 @@ pub(crate) fn body_pose(data: &Data, joint: usize) -> &Se3 {
 pub(crate) fn velocity_products(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<(), DynError> {
     check_input("v", v, model.nv())?;
     forward_kinematics(model, data, q)?;
-    data.v[0] = Motion::ZERO;
-    data.a[0] = Motion::ZERO;
-    for i in 1..model.njoints() {
-        let p = model.parents[i];
-        let vj = model.joints[i].subspace().scale(v[i - 1]);
-        let li = &data.li_m_i[i];
-        let vi = li.act_inv_motion(&data.v[p]) + vj;
-        data.a[i] = li.act_inv_motion(&data.a[p]) + vi.cross(&vj);
-        data.v[i] = vi;
+    *at_mut(&mut data.v, 0)? = Motion::ZERO;
+    *at_mut(&mut data.a, 0)? = Motion::ZERO;
+    for b in model.bodies() {
+        let (i, p) = (b.index, b.parent);
+        let vj = b.joint.subspace().scale(coord(v, "v", i - 1)?);
+        let li = at(&data.li_m_i, i)?;
+        let vi = li.act_inv_motion(at(&data.v, p)?) + vj;
+        let ai = li.act_inv_motion(at(&data.a, p)?) + vi.cross(&vj);
+        *at_mut(&mut data.a, i)? = ai;
+        *at_mut(&mut data.v, i)? = vi;
     }
     Ok(())
 }

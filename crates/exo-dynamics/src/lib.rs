@@ -31,6 +31,9 @@
 //! ```
 #![no_std]
 #![warn(missing_docs)]
+// Library code does not panic (DESIGN.md, "Errors"): no unwrap, expect, panic or unchecked
+// indexing outside the tests; the few indexings kept carry the invariant that makes them safe.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]
 
 extern crate alloc;
 #[cfg(feature = "std")]

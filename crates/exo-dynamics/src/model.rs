@@ -80,19 +80,34 @@ pub const EXO_JOINT_ORDER: [&str; 18] = [
     "r_ankle_henke",
 ];
 
+/// What the algorithms read of joint `i` and the body it moves (index 0: the universe).
+#[derive(Debug, Clone)]
+pub(crate) struct TreeEntry {
+    /// The parent joint, below `i` ([`ModelBuilder::add_joint`] checks it; 0 for the universe).
+    pub parent: usize,
+    /// The 1-DoF joint.
+    pub joint: Joint,
+    /// Its placement in the parent body.
+    pub placement: Se3,
+    /// Whether `placement` has an identity rotation (saves work in `Joint::placed`).
+    pub rot_identity: bool,
+    /// Whether the body's world rotation is the identity in every configuration (the bodies of
+    /// a chain of prismatic joints from the universe, such as a floating base's x, y, z).
+    pub world_rot_identity: bool,
+    /// The body's inertia.
+    pub inertia: Inertia,
+}
+
 /// An immutable kinematic tree of 1-DoF joints with rigid bodies.
 #[derive(Debug, Clone)]
 pub struct Model {
     pub(crate) names: Vec<String>,
+    /// The constants of each joint and its body, in one array so that a walk over the tree reads
+    /// them together and needs no indexing.
+    pub(crate) tree: Vec<TreeEntry>,
+    /// The parents again, packed: the chain walks (CRBA's ancestors, the Jacobians' supports)
+    /// follow them one load after another, and a packed array keeps that chain short.
     pub(crate) parents: Vec<usize>,
-    pub(crate) joints: Vec<Joint>,
-    pub(crate) placements: Vec<Se3>,
-    /// Whether `placements[i]` has an identity rotation (saves work in `Joint::placed`).
-    pub(crate) rot_identity: Vec<bool>,
-    /// Whether body i's world rotation is the identity in every configuration (the bodies of
-    /// a chain of prismatic joints from the universe, such as a floating base's x, y, z).
-    pub(crate) world_rot_identity: Vec<bool>,
-    pub(crate) inertias: Vec<Inertia>,
     pub(crate) limits: Vec<JointLimits>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
@@ -105,17 +120,17 @@ pub struct Model {
 impl Model {
     /// Number of position coordinates (equal to [`Model::nv`]: every joint is 1-DoF).
     pub fn nq(&self) -> usize {
-        self.joints.len() - 1
+        self.tree.len() - 1
     }
 
     /// Number of velocity coordinates.
     pub fn nv(&self) -> usize {
-        self.joints.len() - 1
+        self.tree.len() - 1
     }
 
     /// Number of joints including the universe (index 0).
     pub fn njoints(&self) -> usize {
-        self.joints.len()
+        self.tree.len()
     }
 
     /// Whether the first six joints are the virtual floating base of [`FLOATING_BASE_JOINTS`].
@@ -125,12 +140,12 @@ impl Model {
 
     /// Joint names in `q` order (the universe excluded).
     pub fn joint_names(&self) -> impl ExactSizeIterator<Item = &str> + '_ {
-        self.names[1..].iter().map(String::as_str)
+        self.names.iter().skip(1).map(String::as_str)
     }
 
     /// The `q` index of the joint called `name`.
     pub fn joint_index(&self, name: &str) -> Option<usize> {
-        self.names[1..].iter().position(|n| n == name)
+        self.names.iter().skip(1).position(|n| n == name)
     }
 
     /// The parent joint of joint `i` (0: the universe).
@@ -138,7 +153,7 @@ impl Model {
         if i == 0 {
             None
         } else {
-            self.parents.get(i).copied()
+            self.tree.get(i).map(|e| e.parent)
         }
     }
 
@@ -147,18 +162,18 @@ impl Model {
         if i == 0 {
             None
         } else {
-            self.joints.get(i)
+            self.tree.get(i).map(|e| &e.joint)
         }
     }
 
     /// The placement of joint `i` in its parent's body frame.
     pub fn placement(&self, i: usize) -> Option<&Se3> {
-        self.placements.get(i)
+        self.tree.get(i).map(|e| &e.placement)
     }
 
     /// The inertia of the body that joint `i` moves (index 0: bodies fixed to the universe).
     pub fn inertia(&self, i: usize) -> Option<&Inertia> {
-        self.inertias.get(i)
+        self.tree.get(i).map(|e| &e.inertia)
     }
 
     /// Limits of the joint at `q` index `k`.
@@ -194,11 +209,66 @@ impl Model {
     /// Checks that the joints are exactly `order`, in `q` order; the error names the first
     /// index that differs and the joint `order` has there.
     pub fn check_joint_order(&self, order: &[&'static str]) -> Result<(), DynError> {
-        let names = &self.names[1..];
+        let names = self.names.get(1..).unwrap_or_default();
         match (0..order.len().max(names.len())).find(|&k| names.get(k).map(String::as_str) != order.get(k).copied()) {
             None => Ok(()),
             Some(index) => Err(DynError::JointOrder { index, expected: order.get(index).copied() }),
         }
+    }
+}
+
+/// One moving body of the tree as the algorithms walk it (see [`Model::bodies`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Body<'m> {
+    /// Its joint's index (1..njoints); coordinate `index - 1` of `q` and `v`.
+    pub index: usize,
+    /// The parent joint, always below `index` ([`ModelBuilder::add_joint`] checks it).
+    pub parent: usize,
+    /// The joint that moves it.
+    pub joint: &'m Joint,
+    /// The joint's placement in the parent body.
+    pub placement: &'m Se3,
+    /// Whether `placement` has an identity rotation.
+    pub rot_identity: bool,
+    /// The body's inertia.
+    pub inertia: &'m Inertia,
+}
+
+impl Model {
+    /// The moving bodies in index order, every parent before its children (`.rev()`: children
+    /// first): a walk over the tree without indexing.
+    #[inline]
+    pub(crate) fn bodies(&self) -> impl DoubleEndedIterator<Item = Body<'_>> + ExactSizeIterator + '_ {
+        self.tree.iter().enumerate().skip(1).map(|(index, e)| Body {
+            index,
+            parent: e.parent,
+            joint: &e.joint,
+            placement: &e.placement,
+            rot_identity: e.rot_identity,
+            inertia: &e.inertia,
+        })
+    }
+
+    /// The inertias of every body, the universe's (index 0) first.
+    pub(crate) fn inertias(&self) -> impl Iterator<Item = &Inertia> + '_ {
+        self.tree.iter().map(|e| &e.inertia)
+    }
+
+    /// The parent of joint `i`, for the chain walks from a body up to the universe. `i` is a
+    /// body index the algorithms hold (below `njoints`), so the error is unreachable; it
+    /// stands in for a panic.
+    #[inline]
+    pub(crate) fn parent_of(&self, i: usize) -> Result<usize, DynError> {
+        self.parents.get(i).copied().ok_or_else(|| crate::data::cold(DynError::UnknownJoint { index: i }))
+    }
+
+    /// Whether body `i`'s world rotation is the identity in every configuration.
+    #[inline]
+    pub(crate) fn world_rot_identity(&self, i: usize) -> Result<bool, DynError> {
+        self.tree
+            .get(i)
+            .map(|e| e.world_rot_identity)
+            .ok_or_else(|| crate::data::cold(DynError::UnknownJoint { index: i }))
     }
 }
 
@@ -220,12 +290,15 @@ impl ModelBuilder {
         Self {
             model: Model {
                 names: alloc::vec![String::from("universe")],
+                tree: alloc::vec![TreeEntry {
+                    parent: 0,
+                    joint: Joint::UNIVERSE,
+                    placement: Se3::IDENTITY,
+                    rot_identity: true,
+                    world_rot_identity: true,
+                    inertia: Inertia::ZERO,
+                }],
                 parents: alloc::vec![0],
-                joints: alloc::vec![Joint::UNIVERSE],
-                placements: alloc::vec![Se3::IDENTITY],
-                rot_identity: alloc::vec![true],
-                world_rot_identity: alloc::vec![true],
-                inertias: alloc::vec![Inertia::ZERO],
                 limits: alloc::vec![JointLimits::default()],
                 frames: Vec::new(),
                 gravity: Vector3::new(0.0, 0.0, -9.81),
@@ -246,7 +319,7 @@ impl ModelBuilder {
     /// angles) under the universe; must be called on an empty tree. Returns the joint whose
     /// body is the root body.
     pub fn floating_base(&mut self) -> Result<usize, DynError> {
-        if self.model.joints.len() != 1 {
+        if self.model.tree.len() != 1 {
             return Err(DynError::FloatingBaseNotFirst);
         }
         let axes = [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::z(), Vector3::y(), Vector3::x()];
@@ -271,20 +344,22 @@ impl ModelBuilder {
         limits: JointLimits,
     ) -> Result<usize, DynError> {
         let m = &mut self.model;
-        if parent >= m.joints.len() {
-            return Err(DynError::UnknownJoint { index: parent });
-        }
-        m.names.push(String::from(name));
-        m.parents.push(parent);
-        m.joints.push(joint);
+        // This is the parent check.
+        let parent_fixed = m.world_rot_identity(parent)?;
         let rot_identity = placement.rotation == nalgebra::Matrix3::identity();
         let fixed_rotation = rot_identity && joint.kind() == JointKind::Prismatic;
-        m.world_rot_identity.push(fixed_rotation && m.world_rot_identity[parent]);
-        m.rot_identity.push(rot_identity);
-        m.placements.push(placement);
-        m.inertias.push(Inertia::ZERO);
+        m.tree.push(TreeEntry {
+            parent,
+            joint,
+            placement,
+            rot_identity,
+            world_rot_identity: fixed_rotation && parent_fixed,
+            inertia: Inertia::ZERO,
+        });
+        m.parents.push(parent);
+        m.names.push(String::from(name));
         m.limits.push(limits);
-        Ok(m.joints.len() - 1)
+        Ok(m.tree.len() - 1)
     }
 
     /// Adds `inertia` (given in the body frame of `joint`) to that body.
@@ -296,31 +371,33 @@ impl ModelBuilder {
         if !valid {
             return Err(DynError::InvalidInertia { joint });
         }
-        let body = self.model.inertias.get_mut(joint).ok_or(DynError::UnknownJoint { index: joint })?;
-        *body = body.combined(inertia);
+        let body = self.model.tree.get_mut(joint).ok_or(DynError::UnknownJoint { index: joint })?;
+        body.inertia = body.inertia.combined(inertia);
         Ok(())
     }
 
     /// Adds a named frame on the body of `joint`.
     pub fn add_frame(&mut self, name: &str, joint: usize, placement: Se3) -> Result<FrameId, DynError> {
-        if joint >= self.model.joints.len() {
-            return Err(DynError::UnknownJoint { index: joint });
-        }
-        self.model.frames.push(Frame { name: String::from(name), parent: joint, placement, mass: 0.0 });
-        Ok(FrameId(self.model.frames.len() - 1))
+        self.push_frame(name, joint, placement, 0.0)
     }
 
     /// Adds a frame for a link whose inertia (of mass `mass`) was added to the body of
     /// `joint`; the mass is kept for reports.
     pub fn add_link_frame(&mut self, name: &str, joint: usize, placement: Se3, mass: f64) -> Result<FrameId, DynError> {
-        let id = self.add_frame(name, joint, placement)?;
-        self.model.frames[id.0].mass = mass;
-        Ok(id)
+        self.push_frame(name, joint, placement, mass)
+    }
+
+    fn push_frame(&mut self, name: &str, joint: usize, placement: Se3, mass: f64) -> Result<FrameId, DynError> {
+        if joint >= self.model.tree.len() {
+            return Err(DynError::UnknownJoint { index: joint });
+        }
+        self.model.frames.push(Frame { name: String::from(name), parent: joint, placement, mass });
+        Ok(FrameId(self.model.frames.len() - 1))
     }
 
     /// The number of joints so far (universe included).
     pub fn njoints(&self) -> usize {
-        self.model.joints.len()
+        self.model.tree.len()
     }
 
     /// Freezes the model.
@@ -328,7 +405,7 @@ impl ModelBuilder {
         self.model.id = NEXT_MODEL_ID.fetch_add(1, Ordering::Relaxed);
         // Mass welded to the universe (a fixed base's root) has no dynamics and is left out of the
         // total, the CoM and the potential energy, as Pinocchio does.
-        self.model.mass = self.model.inertias[1..].iter().map(|i| i.mass).sum();
+        self.model.mass = self.model.tree.iter().skip(1).map(|e| e.inertia.mass).sum();
         self.model
     }
 }

@@ -1,11 +1,11 @@
 //! Inverse dynamics by the recursive Newton-Euler algorithm (Featherstone 2008, Table 5.1),
 //! in body frames: `tau = D(q) a + C(q, v) v + G(q)` (the paper's eq. 1 without contacts).
 
-use crate::data::Data;
+use crate::data::{at, at_mut, coord, Data};
 use crate::error::{check_input, DynError};
 use crate::kinematics::joint_placements;
 use crate::model::Model;
-use crate::spatial::Motion;
+use crate::spatial::{Force, Motion};
 use nalgebra::DVector;
 
 /// Full inverse dynamics `D(q) a + C(q, v) v + G(q)`. Writes `data.tau` (dim nv) and returns
@@ -46,38 +46,39 @@ fn rnea_impl<'d>(
     a: Option<&[f64]>,
 ) -> Result<&'d DVector<f64>, DynError> {
     joint_placements(model, data, q)?;
-    data.v[0] = Motion::ZERO;
+    *at_mut(&mut data.v, 0)? = Motion::ZERO;
     // Gravity enters as an upward acceleration of the universe.
-    data.a[0] = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
-    for i in 1..model.njoints() {
-        let p = model.parents[i];
-        let s = model.joints[i].subspace();
-        let li = &data.li_m_i[i];
-        let mut ai = li.act_inv_motion(&data.a[p]);
-        let mut vi = li.act_inv_motion(&data.v[p]);
+    *at_mut(&mut data.a, 0)? = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
+    for b in model.bodies() {
+        let (i, p) = (b.index, b.parent);
+        let s = b.joint.subspace();
+        let li = at(&data.li_m_i, i)?;
+        let mut ai = li.act_inv_motion(at(&data.a, p)?);
+        let mut vi = li.act_inv_motion(at(&data.v, p)?);
         if let Some(v) = v {
-            let vj = s.scale(v[i - 1]);
+            let vj = s.scale(coord(v, "v", i - 1)?);
             vi += vj;
             ai += vi.cross(&vj);
         }
         if let Some(a) = a {
-            ai += s.scale(a[i - 1]);
+            ai += s.scale(coord(a, "a", i - 1)?);
         }
-        let inertia = &model.inertias[i];
-        data.f[i] = if inertia.mass > 0.0 {
+        let inertia = b.inertia;
+        *at_mut(&mut data.f, i)? = if inertia.mass > 0.0 {
             inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi))
         } else {
-            crate::spatial::Force::ZERO
+            Force::ZERO
         };
-        data.v[i] = vi;
-        data.a[i] = ai;
+        *at_mut(&mut data.v, i)? = vi;
+        *at_mut(&mut data.a, i)? = ai;
     }
-    for i in (1..model.njoints()).rev() {
-        data.tau[i - 1] = model.joints[i].subspace().dot(&data.f[i]);
-        let p = model.parents[i];
+    for b in model.bodies().rev() {
+        let (i, p) = (b.index, b.parent);
+        let fi = *at(&data.f, i)?;
+        *at_mut(data.tau.as_mut_slice(), i - 1)? = b.joint.subspace().dot(&fi);
         if p != 0 {
-            let fp = data.li_m_i[i].act_force(&data.f[i]);
-            data.f[p] += fp;
+            let fp = at(&data.li_m_i, i)?.act_force(&fi);
+            *at_mut(&mut data.f, p)? += fp;
         }
     }
     Ok(&data.tau)

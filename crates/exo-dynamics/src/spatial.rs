@@ -352,18 +352,23 @@ impl OriginInertia {
     pub fn from_body(i: &Inertia, omb: &Se3) -> Self {
         let c = omb.act_point(&i.com);
         let r = &omb.rotation;
-        // R I R^T, computing the symmetric product's upper triangle only.
+        // R I R^T, computing the symmetric product's upper triangle only: entry (p, q) is
+        // row p of R I dotted with row q of R.
         let a = r * i.inertia;
-        let dot = |p: usize, q: usize| a[(p, 0)] * r[(q, 0)] + a[(p, 1)] * r[(q, 1)] + a[(p, 2)] * r[(q, 2)];
-        let (xx, xy, xz, yy, yz, zz) = (dot(0, 0), dot(0, 1), dot(0, 2), dot(1, 1), dot(1, 2), dot(2, 2));
+        let (a0, a1, a2) =
+            (Vector3::new(a.m11, a.m12, a.m13), Vector3::new(a.m21, a.m22, a.m23), Vector3::new(a.m31, a.m32, a.m33));
+        let (r0, r1, r2) =
+            (Vector3::new(r.m11, r.m12, r.m13), Vector3::new(r.m21, r.m22, r.m23), Vector3::new(r.m31, r.m32, r.m33));
+        let (xx, xy, xz, yy, yz, zz) = (a0.dot(&r0), a0.dot(&r1), a0.dot(&r2), a1.dot(&r1), a1.dot(&r2), a2.dot(&r2));
         let ic = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
         let mc = c * i.mass;
         // I_O = I_c + m (|c|^2 1 - c c^T)
         let mut io = ic - mc * c.transpose();
         let s = mc.dot(&c);
-        io[(0, 0)] += s;
-        io[(1, 1)] += s;
-        io[(2, 2)] += s;
+        io.m11 += s;
+        io.m22 += s;
+        io.m33 += s;
+
         Self { mass: i.mass, first_moment: mc, inertia: io }
     }
 

@@ -245,8 +245,8 @@ fn check_numbers(el: roxmltree::Node<'_, '_>, element: &str) -> Result<(), UrdfE
 }
 
 fn pose(p: &urdf_rs::Pose) -> Se3 {
-    let r = Rotation3::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
-    Se3::new(r.into_inner(), Vector3::new(p.xyz[0], p.xyz[1], p.xyz[2]))
+    let ([roll, pitch, yaw], [x, y, z]) = (p.rpy.0, p.xyz.0);
+    Se3::new(Rotation3::from_euler_angles(roll, pitch, yaw).into_inner(), Vector3::new(x, y, z))
 }
 
 /// The link's inertia in its own frame, validated.
@@ -273,51 +273,47 @@ fn is_positive_definite_inertia(i: &Matrix3<f64>) -> bool {
     }
     let e = i.symmetric_eigenvalues();
     let tol = 1e-9 * e.max();
-    e.min() > 0.0 && e[0] + e[1] + tol >= e[2] && e[1] + e[2] + tol >= e[0] && e[0] + e[2] + tol >= e[1]
+    e.min() > 0.0 && e.x + e.y + tol >= e.z && e.y + e.z + tol >= e.x && e.x + e.z + tol >= e.y
 }
 
 fn build(robot: &urdf_rs::Robot, base: Base) -> Result<Model, UrdfError> {
-    let mut links: HashMap<&str, usize> = HashMap::new();
-    for (k, l) in robot.links.iter().enumerate() {
-        if links.insert(l.name.as_str(), k).is_some() {
+    let mut links: HashMap<&str, &urdf_rs::Link> = HashMap::new();
+    for l in &robot.links {
+        if links.insert(l.name.as_str(), l).is_some() {
             return Err(UrdfError::Duplicate { kind: "link", name: l.name.clone() });
         }
     }
+    // By link name: the joint the link is the child of, and the joints it is the parent of
+    // (in file order).
     let mut joint_names: HashSet<&str> = HashSet::new();
-    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
-    for (k, j) in robot.joints.iter().enumerate() {
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+    let mut children: HashMap<&str, Vec<&urdf_rs::Joint>> = HashMap::new();
+    for j in &robot.joints {
         if !joint_names.insert(j.name.as_str()) {
             return Err(UrdfError::Duplicate { kind: "joint", name: j.name.clone() });
         }
-        let find = |role: &'static str, link: &str| {
-            links.get(link).copied().ok_or_else(|| UrdfError::DanglingLink {
-                joint: j.name.clone(),
-                role,
-                link: link.to_string(),
-            })
-        };
-        let p = find("parent", &j.parent.link)?;
-        let c = find("child", &j.child.link)?;
-        if let Some(first) = parent_joint[c] {
+        for (role, link) in [("parent", &j.parent.link), ("child", &j.child.link)] {
+            if !links.contains_key(link.as_str()) {
+                return Err(UrdfError::DanglingLink { joint: j.name.clone(), role, link: link.clone() });
+            }
+        }
+        if let Some(first) = parent_joint.insert(j.child.link.as_str(), j) {
             return Err(UrdfError::TwoParents {
                 link: j.child.link.clone(),
-                first: robot.joints[first].name.clone(),
+                first: first.name.clone(),
                 second: j.name.clone(),
             });
         }
-        parent_joint[c] = Some(k);
-        children[p].push(k);
+        children.entry(j.parent.link.as_str()).or_default().push(j);
     }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
-    if roots.is_empty() && !robot.links.is_empty() {
+    let roots: Vec<&urdf_rs::Link> =
+        robot.links.iter().filter(|l| !parent_joint.contains_key(l.name.as_str())).collect();
+    let root = match (roots.as_slice(), robot.links.first()) {
+        ([root], _) => *root,
         // Every link has a parent: following parents from any link must come back round.
-        return Err(UrdfError::Loop(robot.links[0].name.clone()));
-    }
-    if roots.len() != 1 {
-        return Err(UrdfError::Roots(roots.iter().map(|&l| robot.links[l].name.clone()).collect()));
-    }
-    let root = roots[0];
+        ([], Some(first)) => return Err(UrdfError::Loop(first.name.clone())),
+        _ => return Err(UrdfError::Roots(roots.iter().map(|l| l.name.clone()).collect())),
+    };
 
     let mut b = ModelBuilder::new();
     let root_body = match base {
@@ -327,27 +323,32 @@ fn build(robot: &urdf_rs::Robot, base: Base) -> Result<Model, UrdfError> {
     // Depth first in file order, so that joints get their indices (and `q` its order) as the
     // tree is walked: each stack entry is a link, the body it hangs from, its pose in that
     // body, and the joint that leads to it.
-    let mut placed = vec![false; robot.links.len()];
-    let mut stack: Vec<(usize, usize, Se3, Option<usize>)> = vec![(root, root_body, Se3::IDENTITY, None)];
-    while let Some((l, parent_body, x_parent, via)) = stack.pop() {
+    let mut placed: HashSet<&str> = HashSet::new();
+    let mut stack: Vec<(&urdf_rs::Link, usize, Se3, Option<&urdf_rs::Joint>)> =
+        vec![(root, root_body, Se3::IDENTITY, None)];
+    while let Some((link, parent_body, x_parent, via)) = stack.pop() {
         let (body, x) = match via {
-            Some(k) => add_urdf_joint(&mut b, &robot.joints[k], parent_body, x_parent)?,
+            Some(j) => add_urdf_joint(&mut b, j, parent_body, x_parent)?,
             None => (parent_body, x_parent),
         };
-        let link = &robot.links[l];
-        placed[l] = true;
+        placed.insert(link.name.as_str());
         let inertia = link_inertia(link)?;
         if inertia.mass > 0.0 {
             b.add_inertia(body, &inertia.transformed(&x)).map_err(UrdfError::Model)?;
         }
         b.add_link_frame(&link.name, body, x, inertia.mass).map_err(UrdfError::Model)?;
-        for &k in children[l].iter().rev() {
-            let j = &robot.joints[k];
-            stack.push((links[j.child.link.as_str()], body, x.compose(&pose(&j.origin)), Some(k)));
+        for &j in children.get(link.name.as_str()).into_iter().flatten().rev() {
+            // Checked above: every joint's child link exists.
+            let child = links.get(j.child.link.as_str()).ok_or_else(|| UrdfError::DanglingLink {
+                joint: j.name.clone(),
+                role: "child",
+                link: j.child.link.clone(),
+            })?;
+            stack.push((child, body, x.compose(&pose(&j.origin)), Some(j)));
         }
     }
-    if let Some(l) = placed.iter().position(|p| !p) {
-        return Err(UrdfError::Loop(robot.links[l].name.clone()));
+    if let Some(l) = robot.links.iter().find(|l| !placed.contains(l.name.as_str())) {
+        return Err(UrdfError::Loop(l.name.clone()));
     }
     Ok(b.build())
 }
@@ -363,7 +364,8 @@ fn add_urdf_joint(b: &mut ModelBuilder, j: &urdf_rs::Joint, parent: usize, x: Se
             return Err(UrdfError::JointType { joint: j.name.clone(), kind: format!("{other:?}").to_lowercase() })
         }
     };
-    let axis = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+    let [ax, ay, az] = j.axis.xyz.0;
+    let axis = Vector3::new(ax, ay, az);
     let joint = Joint::new(kind, axis).ok_or_else(|| UrdfError::ZeroAxis(j.name.clone()))?;
     let lim = &j.limit;
     let limits = if matches!(j.joint_type, urdf_rs::JointType::Continuous) {

@@ -1,0 +1,10 @@
+<?xml version="1.0"?>
+<robot name="exo_skeleton">
+  <link name="torso"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="l_hip_frontal" type="revolute"><parent link="torso"/><child link="l_hip_frontal_link"/><origin xyz="0 0.1 0" rpy="0 0 0"/><axis xyz="1 0 0"/><limit lower="-1.5" upper="1.5" effort="200" velocity="5"/></joint>
+  <link name="l_hip_frontal_link"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="l_hip_transverse" type="revolute"><parent link="l_hip_frontal_link"/><child link="l_hip_transverse_link"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-1.5" upper="1.5" effort="200" velocity="5"/></joint>
+  <link name="l_hip_transverse_link"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="l_hip_sagittal" type="revolute"><parent link="l_hip_transverse_link"/><child link="l_hip_sagittal_link"/><origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/><limit lower="-1.5" upper="1.5" effort="200" velocity="5"/></joint>
+  <link name="l_hip_sagittal_link"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="l_knee" type="revolute"><pa
