@@ -4,9 +4,8 @@
 //! by the controller's QP (benches/su_tick.rs: ~75 % of a tick), the plant is the rest
 //! (benches/plant.rs).
 //!
-//! `plants`: the first 1.2 s of each motion (sitting, every contact holding on both plants) on
-//! the ideal plant and on the rapier plant, for their real-time factors side by side (the whole
-//! motions do not stand up on rapier yet: the feet roll from 1.37 s, README "Plants").
+//! `plants`: the same whole runs on the ideal plant and on the rapier plant, for their real-time
+//! factors side by side.
 
 use std::path::Path;
 
@@ -32,10 +31,10 @@ fn runs(c: &mut Criterion) {
 
 fn plants(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut g = c.benchmark_group("plants_sitting_1.2s");
+    let mut g = c.benchmark_group("plants");
     g.sample_size(10);
     for motion in [MotionChoice::ChairToStand, MotionChoice::ChairToCrouchToStand] {
-        let scenario = Scenario { motion, duration: Some(1.2), ..Scenario::default() };
+        let scenario = Scenario { motion, ..Scenario::default() };
         for kind in [PlantKind::Ideal, PlantKind::Rapier] {
             let settings = RunSettings { plant_kind: kind, ..RunSettings::default() };
             g.bench_function(format!("{}/{}", motion.name(), kind.name()), |b| {

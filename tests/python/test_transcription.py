@@ -12,6 +12,7 @@ import exo
 
 ROOT = Path(__file__).resolve().parents[2]
 LIMITS = json.loads((ROOT / "assets" / "urdf" / "limits.json").read_text())["joints"]
+SOLE = json.loads((ROOT / "assets" / "urdf" / "limits.json").read_text())["sole"]
 JOINTS = list(exo.JOINT_ORDER[6:])
 G = 9.81
 MOTIONS = ["chair-to-stand", "chair-to-crouch-to-stand"]
@@ -76,9 +77,10 @@ def test_contacts_hold(coarse_solutions, name):
                     acc = acc[:3]
                 assert np.max(np.abs(acc)) < 1e-6, (spec.name, k, f, acc)
             for f, h0 in sole0.items():
-                # Positions drift by the trapezoidal rule's O(h^2) error: measured 3.4 mm on
-                # these coarse grids (h up to 0.18 s), 1.7 mm on the committed ones.
-                assert np.max(np.abs(m.frame_placement(q, f) - h0)) < 5e-3, (spec.name, k, f)
+                # Positions drift by the trapezoidal rule's O(h^2) error: measured 5.2 mm on
+                # these coarse grids (h up to about 0.24 s; 3.4 mm before the feet's CoP bound, whose
+                # heel-riding standing shift accelerates harder), 1.7 mm on the committed ones.
+                assert np.max(np.abs(m.frame_placement(q, f) - h0)) < 6e-3, (spec.name, k, f)
 
 
 @pytest.mark.parametrize("name", MOTIONS)
@@ -104,12 +106,15 @@ def test_path_bounds(coarse_solutions, name):
             assert np.radians(-660) - SLACK <= d["a"][4, k] <= np.radians(494) + SLACK  # comfort band
             if spec.knee_rate_bounded:
                 assert np.radians(-240) - SLACK <= v[9] <= SLACK, (spec.name, k, v[9])
-            for base in (0, 6):  # eq. 9-11 on each foot, Fz >= 0
+            for base in (0, 6):  # eq. 9-11 on each foot, Fz >= 0, its own CoP in its sole
                 fz = g[base + 2]
                 assert fz >= -fs
                 assert abs(g[base]) <= s.mu_feet * fz / np.sqrt(2) + fs
                 assert abs(g[base + 1]) <= s.mu_feet * fz / np.sqrt(2) + fs
-                assert abs(g[base + 5]) <= s.gamma_feet * fz + fs
+                assert abs(g[base + 5]) <= s.torsion_share * s.gamma_feet * fz + fs
+                # The wrench is at the sole centre: CoP = (-My, Mx) / Fz from it.
+                assert abs(g[base + 4]) <= (SOLE["length_m"] / 2 - s.foot_cop_margin) * fz + fs, (spec.name, k)
+                assert abs(g[base + 3]) <= (SOLE["width_m"] / 2 - s.foot_cop_margin) * fz + fs, (spec.name, k)
             if spec.sitting:
                 assert g[14] >= -fs and abs(g[12]) <= s.mu_chair * g[14] / np.sqrt(2) + fs  # eq. 7, 10
                 assert g[2] + g[8] >= s.feet_min_share * weight - fs  # eq. 8 (see Settings)

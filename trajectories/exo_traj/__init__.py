@@ -4,4 +4,4 @@ Direct collocation over the hybrid models of Section II-C with CasADi and IPOPT,
 virtual-constraint design of Section IV-D and the MCAP files the Rust side loads.
 """
 
-PIPELINE_VERSION = "0.3.0"
+PIPELINE_VERSION = "0.4.0"

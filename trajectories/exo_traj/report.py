@@ -154,6 +154,26 @@ def contact_wrench(domain: dict, contact: str) -> np.ndarray | None:
     return None
 
 
+def foot_cop_margin(motion: dict) -> float | None:
+    """The smallest distance of a foot's own centre of pressure inside its sole over the knots
+    (m, < 0 outside; None without the sole size of limits.json): the wrench is at the sole
+    centre, so the CoP is (-M_y, M_x) / F_z from it, in the sole of limits.json (flat soles)."""
+    sole = _limits().get("sole")
+    if not sole:
+        return None
+    half = np.array([sole["length_m"] / 2, sole["width_m"] / 2])
+    margins = []
+    for d in motion["domains"]:
+        for foot in ("right_foot", "left_foot"):
+            w = contact_wrench(d, foot)
+            if w is None:
+                continue
+            loaded = w[2] > 1.0
+            cop = np.vstack([-w[4][loaded], w[3][loaded]]) / w[2][loaded]
+            margins.append(np.min(half[:, None] - np.abs(cop)) if cop.size else np.inf)
+    return float(min(margins)) if margins else None
+
+
 def _total_mass(motion: dict) -> tuple[float, str]:
     """The exo-system's mass, kg, and where it comes from: the motion's URDF (when it is in
     the repository with the recorded SHA-256 and loads), else the first knot's vertical force
@@ -431,6 +451,7 @@ def metrics(motion, durations_bounds: dict | None = None) -> dict:
       SP_both_opt), ``zmp_margin_feet_final_m`` at the last knot (``polygon_margin``; the
       knots' ZMP includes the user force, eq. 12-14);
     - ``final_com_polygon`` (the meta's) and ``final_com_margin_m``: the last knot's CoM in it;
+    - ``foot_cop_margin_m``: ``foot_cop_margin``;
     - ``virtual_constraints``: per domain, ``vc_summary``;
     - ``mass_kg``, ``mass_source``; ``solver`` (the meta's);
     - ``bounds``: every bound check (``_Bounds.check``), with ``active`` and ``violated``
@@ -469,6 +490,7 @@ def metrics(motion, durations_bounds: dict | None = None) -> dict:
         ),
         "final_com_polygon": motion["final_com_polygon"],
         "final_com_margin_m": float(polygon_margin(polys[motion["final_com_polygon"]], kn.com[:2, -1])[0]),
+        "foot_cop_margin_m": foot_cop_margin(motion),
         "virtual_constraints": [vc_summary(d) for d in motion["domains"]],
         "mass_kg": mass,
         "mass_source": mass_source,
@@ -839,6 +861,8 @@ def _motion_section(key, file: Path, motion, m, plots, extra, durations_bounds) 
         ["min ZMP margin in each domain's zmp_polygon (m)", _fmt(m["zmp_margin_own_m"], 4), "—", own + " (Table 10)"],
         [f"final CoM margin in {m['final_com_polygon']} (m)", _fmt(m["final_com_margin_m"], 4), "—",
          "Table 12 (the meta's final_com_polygon); > 0 inside"],
+        ["min margin of a foot's own CoP in its sole (m)", _fmt(m["foot_cop_margin_m"], 4), "—",
+         "not in the paper: a foot cannot pull (transcription.py, Settings.foot_cop_margin); > 0 inside"],
         ["chair-force rate bound (N/s)", _fmt(float(motion["chair_force_rate_n_s"]), 1), "—",
          "Table 10, the meta's chair_force_rate_n_s (kg/s read times g, trajectories/README.md)"],
     ]

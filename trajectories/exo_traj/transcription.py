@@ -115,12 +115,20 @@ class Settings:
     mu_chair: float = 0.5
     gamma_feet: float = 0.03
     """Torsional friction |Mz| <= gamma Fz, m (DESIGN.md: a few centimetres for a foot)."""
+    torsion_share: float = 0.8
+    """The share of the torsion cone the motion may use (not in the paper): an optimum riding
+    the cone left the closed loop 1-2 N m outside it at the first ticks on the rapier plant,
+    whose contact forces ring while they build up."""
     feet_min_share: float = 0.2
     """Eq. 8 asks the feet to carry >= 0.3 m g while sitting, but Table 12 asks the chair to
     carry >= 0.8 m g at the start, at rest and without user force: 0.8 + 0.3 > 1 cannot hold.
     We keep Table 12 and use 0.2, the largest share consistent with it."""
     zmp_margin: float = 0.03
     """SP_*_opt: the support polygons shrunk by this margin, m."""
+    foot_cop_margin: float = 0.02
+    """Each foot's own centre of pressure stays this far inside its sole, m (not in the paper,
+    which bounds only the ZMP of all contacts: without it the optimum let a foot's CoP leave
+    its sole behind the heel by up to 13 cm, a pull no real foot can give)."""
     chair_gap: float = 0.10
     """Open space between the chair's front edge and the heels, m (Section II-D)."""
     weights: dict = field(
@@ -416,8 +424,16 @@ class HybridProblem:
         lim_f = s.mu_feet * fz / np.sqrt(2)
         o.subject_to(o.bounded(-lim_f, fx, lim_f))
         o.subject_to(o.bounded(-lim_f, fy, lim_f))
-        o.subject_to(o.bounded(-s.gamma_feet * fz, mz, s.gamma_feet * fz))
+        torsion = s.torsion_share * s.gamma_feet
+        o.subject_to(o.bounded(-torsion * fz, mz, torsion * fz))
         o.subject_to(fz >= 0)
+        # The foot's own CoP (wrench at the sole centre): (-My, Mx) / Fz inside the sole less
+        # the margin.
+        mx, my = g[9], g[10]
+        half_len = self.sole["length_m"] / 2 - s.foot_cop_margin
+        half_w = self.sole["width_m"] / 2 - s.foot_cop_margin
+        o.subject_to(o.bounded(-half_len * fz, my, half_len * fz))
+        o.subject_to(o.bounded(-half_w * fz, mx, half_w * fz))
         released = ds.guard == "chair_fz_zero" and k == ds.knots - 1
         if sitting and not released:
             fx, fz_c = g[12], g[14]  # fy = 0 by symmetry

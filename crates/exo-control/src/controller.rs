@@ -11,8 +11,8 @@
 //!    x = [u (12); zeta (3)] ([`ContactElimination`], DESIGN.md's corrected eq. 33);
 //! 2. the virtual constraints y, ydot against the Bezier h_d(t) and the commanded output
 //!    acceleration Y = d2h_d - Kd ydot - Kp y (eq. 17-19);
-//! 3. the reduced QP over x ([`contact_rows`]: Fz >= 0, friction, torsion, ZMP in the support
-//!    polygon; torque and user-force bounds), updated in place and solved by Clarabel
+//! 3. the reduced QP over x ([`contact_rows`]: Fz >= 0, friction, torsion, each foot's CoP in
+//!    its sole, ZMP in the support polygon; torque and user-force bounds), updated in place and solved by Clarabel
 //!    ([`crate::qp`]).
 //!
 //! Everything is allocated in the constructors; a tick allocates nothing of exo's own
@@ -24,6 +24,7 @@ mod elimination;
 mod error;
 mod objectives;
 mod reduction;
+mod sole;
 mod supervisor;
 pub mod watchdog;
 
@@ -33,6 +34,7 @@ pub use domain::{
 pub use elimination::{ContactElimination, NC_MAX, NV, NX};
 pub use error::ControlError;
 pub use objectives::{fit_outputs, Objectives};
+pub use sole::SoleRectangle;
 pub use supervisor::{
     Command, Controller, ControllerSettings, Phase, Sensors, SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N,
     SENSOR_MAX_RATE,

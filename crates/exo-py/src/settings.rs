@@ -10,13 +10,14 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 /// The keyword names, in the order of `default_settings()`.
-pub(crate) const NAMES: [&str; 28] = [
+pub(crate) const NAMES: [&str; 29] = [
     "kp",
     "kd",
     "alpha",
     "torque_max_nm",
     "zeta_lateral_max_n",
     "soft_equality_weight",
+    "foot_cop_margin_m",
     "qp_max_iter",
     "qp_time_limit",
     "qp_tol_gap_abs",
@@ -102,6 +103,13 @@ pub(crate) fn controller_settings(caller: &str, kwargs: Option<&Bound<'_, PyDict
             "torque_max_nm" => per_entry::<12>(name, &v, &mut s.domain.torque_max_nm)?,
             "zeta_lateral_max_n" => s.domain.zeta_lateral_max_n = positive(name, &v)?,
             "soft_equality_weight" => s.domain.soft_equality_weight = positive(name, &v)?,
+            "foot_cop_margin_m" => {
+                let x = finite(name, &v)?;
+                if x < 0.0 {
+                    return Err(PyValueError::new_err(format!("setting foot_cop_margin_m must be >= 0, got {x}")));
+                }
+                s.domain.foot_cop_margin_m = x;
+            }
             "qp_max_iter" => {
                 let n: u32 =
                     v.extract().map_err(|_| PyTypeError::new_err("setting qp_max_iter must be an int >= 1"))?;
@@ -183,6 +191,7 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyR
     d.set_item("torque_max_nm", PyList::new(py, s.domain.torque_max_nm)?)?;
     d.set_item("zeta_lateral_max_n", s.domain.zeta_lateral_max_n)?;
     d.set_item("soft_equality_weight", s.domain.soft_equality_weight)?;
+    d.set_item("foot_cop_margin_m", s.domain.foot_cop_margin_m)?;
     d.set_item("qp_max_iter", q.max_iter)?;
     d.set_item("qp_time_limit", q.time_limit)?;
     d.set_item("qp_tol_gap_abs", q.tol_gap_abs)?;

@@ -19,7 +19,8 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase};
+use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase, SoleRectangle};
+use exo_control::motion::Contact;
 use exo_control::qp::QpStatus;
 use exo_control::{Motion, MotionError};
 use exo_dynamics::urdf::{Base, UrdfError};
@@ -428,25 +429,17 @@ impl<P: LoopPlant> Loop<'_, P> {
 struct Geometry {
     data: Data,
     frames: [exo_dynamics::FrameId; 4],
-    /// Each sole's rectangle in its own axes: x min, x max, y min, y max (the corner frames).
-    soles: [[f64; 4]; 2],
+    /// Each sole's rectangle in its own axes (the corner frames).
+    soles: [SoleRectangle; 2],
 }
 
 impl Geometry {
     fn new(model: &Model) -> Result<Self, SimError> {
         let id = |n: &'static str| model.frame_id(n).ok_or(SimError::Control(ControlError::MissingFrame { name: n }));
-        const SOLES: [(&str, [&str; 4]); 2] = [
-            ("r_sole", ["r_sole_fl", "r_sole_fr", "r_sole_rl", "r_sole_rr"]),
-            ("l_sole", ["l_sole_fl", "l_sole_fr", "l_sole_rl", "l_sole_rr"]),
+        let soles = [
+            SoleRectangle::from_model(model, Contact::RightFoot)?,
+            SoleRectangle::from_model(model, Contact::LeftFoot)?,
         ];
-        let mut soles = [[f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY]; 2];
-        for (rect, (sole, corners)) in soles.iter_mut().zip(SOLES) {
-            let to_sole = model.frame(id(sole)?)?.placement.inverse();
-            for corner in corners {
-                let p = to_sole.act_point(&model.frame(id(corner)?)?.placement.translation);
-                *rect = [rect[0].min(p.x), rect[1].max(p.x), rect[2].min(p.y), rect[3].max(p.y)];
-            }
-        }
         Ok(Geometry {
             data: Data::new(model),
             frames: [id("r_sole")?, id("l_sole")?, id("sitting_point")?, id("torso_top")?],
@@ -472,9 +465,7 @@ impl Geometry {
             // The foot's own centre of pressure, sole axes (moment about the sole origin).
             let (fs, ms) = (pose.rotation.transpose() * force, pose.rotation.transpose() * moment);
             if fs.z > 1.0 {
-                let (x, y) = (-ms.y / fs.z, ms.x / fs.z);
-                let [x0, x1, y0, y1] = self.soles[k];
-                s.foot_cop_outside_m[k] = (x0 - x).max(x - x1).max(y0 - y).max(y - y1).max(0.0);
+                s.foot_cop_outside_m[k] = self.soles[k].outside([-ms.y / fs.z, ms.x / fs.z]);
             }
         }
         if s.contacts == ContactSet::Sitting {

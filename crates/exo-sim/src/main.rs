@@ -168,12 +168,26 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     let settings = RunSettings { plant_kind: args.plant, ..RunSettings::default() };
     let run = simulate(&root, &scenario, &settings, &mut |f| bar.set_position((f * 1000.0) as u64))
         .map_err(|e| e.to_string())?;
+    // On rapier, the ideal plant runs the same scenario as the report's reference.
+    let reference = match args.plant {
+        PlantKind::Ideal => None,
+        PlantKind::Rapier => {
+            bar.set_message("the ideal plant's reference run");
+            bar.set_position(0);
+            let ideal = RunSettings { plant_kind: PlantKind::Ideal, ..settings };
+            Some(
+                simulate(&root, &scenario, &ideal, &mut |f| bar.set_position((f * 1000.0) as u64))
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+    };
     bar.finish_and_clear();
     let model =
         exo_dynamics::Model::from_urdf_file(root.join(&run.motion.meta.urdf.file), exo_dynamics::urdf::Base::Floating)
             .map_err(|e| e.to_string())?;
     let summary = exo_sim::metrics::summarize(&run, &root, &model).map_err(|e| e.to_string())?;
-    let files = exo_sim::outputs::write_all(&run, &summary, &args.out, &root).map_err(|e| e.to_string())?;
+    let files =
+        exo_sim::outputs::write_all(&run, &summary, reference.as_ref(), &args.out, &root).map_err(|e| e.to_string())?;
     println!(
         "{} on the {} model, {} plant, chair {:.2} m, {:.2} s simulated",
         summary.motion, summary.user, summary.plant, summary.chair_height_m, summary.duration_s

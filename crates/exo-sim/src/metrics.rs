@@ -38,6 +38,8 @@ pub const ZMP_TOLERANCE_M: f64 = 1e-3;
 pub const STEADY_STATE_TOLERANCE: [f64; 2] = [0.02, 0.05];
 /// The final CoM must be at least this fraction of the motion's final CoM height.
 pub const FINAL_COM_HEIGHT_FRACTION: f64 = 0.95;
+/// The failure when the final CoM is not over SP_feet.
+pub const COM_NOT_OVER_FEET: &str = "final CoM not over the feet";
 /// Window at the end of the stopping stage over which the steady-state error is taken, s.
 pub const STEADY_STATE_WINDOW_S: f64 = 0.5;
 
@@ -320,7 +322,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         ));
     }
     if feet.violation([last.com[0], last.com[1]]) > 0.0 {
-        failures.push("final CoM not over the feet".into());
+        failures.push(COM_NOT_OVER_FEET.into());
     }
     if !(pos <= STEADY_STATE_TOLERANCE[0] && angle <= STEADY_STATE_TOLERANCE[1]) {
         failures.push(format!("SP steady-state error {pos:.3} m / {angle:.3} rad"));

@@ -1,6 +1,8 @@
 //! The files of a run: `summary.json` ([`crate::metrics::Summary`]), `report.md` with its PNG
-//! plots, and `run.mcap` (the Foxglove log, [`run_log`]).
+//! plots (and, given a reference run on the other plant, their differences: [`comparison`]),
+//! and `run.mcap` (the Foxglove log, [`run_log`]).
 
+pub mod comparison;
 pub mod plots;
 pub mod run_log;
 
@@ -12,6 +14,7 @@ use crate::metrics::{
     Summary, CHAIR_FRICTION_TOLERANCE_N, FEET_TOLERANCE, JOINT_TOLERANCE_DEG, PITCH_ACC_BAND_DEG_S2,
     STEADY_STATE_TOLERANCE, ZMP_TOLERANCE_M,
 };
+use comparison::Comparison;
 
 /// Why the outputs could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -46,15 +49,31 @@ pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 
 /// Writes `summary.json`, `report.md`, the plots and `run.mcap` into `dir` (created if
 /// needed); returns the files written. `root` is the repository (the URDFs the log names).
-pub fn write_all(run: &Run, summary: &Summary, dir: &Path, root: &Path) -> Result<Vec<PathBuf>, OutputError> {
+/// With `reference` (the same scenario on the other plant) the report adds their differences.
+pub fn write_all(
+    run: &Run,
+    summary: &Summary,
+    reference: Option<&Run>,
+    dir: &Path,
+    root: &Path,
+) -> Result<Vec<PathBuf>, OutputError> {
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Io { path: dir.to_path_buf(), source })?;
     let mut files = Vec::new();
     let json = dir.join("summary.json");
     write_file(&json, (serde_json::to_string_pretty(summary)? + "\n").as_bytes())?;
     files.push(json);
-    let plots = plots::draw_all(run, dir)?;
+    let mut plots = plots::draw_all(run, dir)?;
+    let comparison = reference.map(|r| Comparison::of(run, r));
+    let mut against = String::new();
+    if let Some(c) = &comparison {
+        against = c.markdown(run.plant_kind.name());
+        if let Some(plot) = c.draw(dir)? {
+            let _ = writeln!(against, "\n![{}]({})\n", plot.1, file_name(&plot.0));
+            plots.push(plot);
+        }
+    }
     let report = dir.join("report.md");
-    write_file(&report, report_markdown(summary, &plots).as_bytes())?;
+    write_file(&report, report_markdown(summary, &plots, &against).as_bytes())?;
     files.push(report);
     files.extend(plots.iter().map(|(p, _)| p.clone()));
     let log = dir.join("run.mcap");
@@ -137,7 +156,12 @@ pub fn verdict(s: &Summary) -> String {
     }
 }
 
-fn report_markdown(s: &Summary, plots: &[(PathBuf, String)]) -> String {
+fn file_name(p: &Path) -> String {
+    p.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default()
+}
+
+/// The report; `against` is the comparison with the reference run (empty: none).
+fn report_markdown(s: &Summary, plots: &[(PathBuf, String)], against: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# Closed-loop run: {}\n", s.motion);
     let _ = writeln!(out, "**{}**\n", verdict(s));
@@ -183,10 +207,12 @@ fn report_markdown(s: &Summary, plots: &[(PathBuf, String)]) -> String {
         "\nThe plant left the chair at {}.\n",
         s.lift_off_s.map_or("no time".into(), |t| format!("{t:.4} s"))
     );
+    if !against.is_empty() {
+        let _ = writeln!(out, "## Against the other plant\n\n{against}");
+    }
     let _ = writeln!(out, "## Plots\n");
-    for (path, caption) in plots {
-        let name = path.file_name().map(|n| n.to_string_lossy().to_string()).unwrap_or_default();
-        let _ = writeln!(out, "![{caption}]({name})\n\n*{caption}*\n");
+    for (path, caption) in plots.iter().filter(|(p, _)| !against.contains(&file_name(p))) {
+        let _ = writeln!(out, "![{caption}]({})\n\n*{caption}*\n", file_name(path));
     }
     out
 }

@@ -28,6 +28,7 @@ use exo_dynamics::Model;
 use rayon::prelude::*;
 
 use crate::closed_loop::{simulate, RunSettings, SimError};
+use crate::loop_plant::PlantKind;
 use crate::metrics::{summarize, MetricsError, Summary};
 use crate::outputs::OutputError;
 use crate::scenario::{MotionChoice, Scenario};
@@ -189,11 +190,11 @@ pub fn run(
     }
     // Distinct runs: a case that another table already runs (the nominal, the Section VIII
     // cases of SU) is simulated once.
-    let mut distinct: Vec<(Scenario, ControllerChoice)> = Vec::new();
+    let mut distinct: Vec<(Scenario, ControllerChoice, PlantKind)> = Vec::new();
     let index: Vec<usize> = all
         .iter()
         .map(|c| {
-            let key = (c.scenario.clone(), c.controller);
+            let key = (c.scenario.clone(), c.controller, c.plant);
             distinct.iter().position(|d| *d == key).unwrap_or_else(|| {
                 distinct.push(key);
                 distinct.len() - 1
@@ -215,9 +216,10 @@ pub fn run(
         distinct
             .par_iter()
             .zip(first_case.par_iter())
-            .map(|((scenario, controller), case)| {
+            .map(|((scenario, controller, plant_kind), case)| {
                 let settings = RunSettings {
                     controller: controller_settings(*controller, &options.settings.controller),
+                    plant_kind: *plant_kind,
                     ..options.settings
                 };
                 let name = case_name(case);

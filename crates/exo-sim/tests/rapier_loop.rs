@@ -1,13 +1,13 @@
-//! The closed loop on the rapier plant (issue 9): it follows the ideal plant while every contact
-//! can hold, its seat slips where the ideal plant reports a chair friction violation, and its
-//! feet roll where the ideal plant's feet pull (the nominal motions' feet centres of pressure
-//! leave the soles before lift-off).
+//! The closed loop on the rapier plant (issue 9): both nominal motions stand up on it and it
+//! follows the ideal plant, and its seat slips where the ideal plant reports a chair friction
+//! violation.
 
 use std::path::PathBuf;
 
 use exo_sim::closed_loop::{simulate, Run, RunSettings};
 use exo_sim::loop_plant::PlantKind;
 use exo_sim::metrics::{summarize, Summary};
+use exo_sim::outputs::comparison::Comparison;
 use exo_sim::plant::Friction;
 use exo_sim::scenario::{MotionChoice, Scenario};
 
@@ -35,64 +35,44 @@ fn summary(r: &Run) -> Summary {
     summarize(r, &root(), &model).expect("summary")
 }
 
-/// The first 1.2 s of sitting: each foot's centre of pressure stays inside its sole on the ideal
-/// plant until 1.37 s (chair-to-stand) and 1.79 s (the crouch), so both plants can hold it.
-const HOLDING_S: f64 = 1.2;
+/// The low-friction chair runs last the whole sitting domain (its chair friction peaks late).
+const SITTING_S: f64 = 1.5;
 
 #[test]
-fn the_rapier_plant_follows_the_ideal_one_while_the_contacts_hold() {
+fn the_nominal_motions_stand_up_on_rapier_and_follow_the_ideal_plant() {
     for motion in [MotionChoice::ChairToStand, MotionChoice::ChairToCrouchToStand] {
-        let ideal = run(PlantKind::Ideal, motion, Some(HOLDING_S), None);
-        let rapier = run(PlantKind::Rapier, motion, Some(HOLDING_S), None);
-        assert_eq!(ideal.samples.len(), rapier.samples.len());
-        let (mut com, mut joints, mut feet, mut seat) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for (a, b) in ideal.samples.iter().zip(&rapier.samples) {
-            com = com.max((0..3).map(|k| (a.com[k] - b.com[k]).powi(2)).sum::<f64>().sqrt());
-            joints = joints.max((6..18).map(|k| (a.q[k] - b.q[k]).abs()).fold(0.0, f64::max));
-            feet = feet.max((a.gamma[2] - b.gamma[2]).abs().max((a.gamma[8] - b.gamma[8]).abs()));
-            seat = seat.max((a.gamma[14] - b.gamma[14]).abs());
-        }
-        println!(
-            "{}: CoM {com:.2e} m, joints {joints:.2e} rad, feet Fz {feet:.1} N, seat Fz {seat:.1} N",
-            motion.name()
-        );
-        // Measured: CoM 0.8 / 0.6 mm, joints 4.2e-3 / 3.0e-3 rad, feet 10 / 11 N, seat 7 / 8 N
-        // (rapier's soft contacts and first-order integrator against the ideal plant's RK4).
-        assert!(com < 2e-3, "{}: CoM paths {com} m apart", motion.name());
-        assert!(joints < 1e-2, "{}: joints {joints} rad apart", motion.name());
-        assert!(feet < 25.0 && seat < 20.0, "{}: feet {feet} N, seat {seat} N apart", motion.name());
-        let slip = summary(&rapier).slip.expect("rapier's slip record");
-        assert!(slip.distance_m.iter().all(|d| *d < 1e-3), "{:?}", slip);
+        let ideal = run(PlantKind::Ideal, motion, None, None);
+        let rapier = run(PlantKind::Rapier, motion, None, None);
+        let s = summary(&rapier);
+        assert!(s.success, "{} on rapier: {:?}", motion.name(), s.failures);
+        assert_eq!(s.plant, "rapier");
+        assert!(summary(&ideal).success && summary(&ideal).slip.is_none());
+        let slip = s.slip.expect("rapier's slip record");
+        assert!(slip.distance_m.iter().all(|d| *d < 1e-3), "{slip:?}");
         assert_eq!((slip.foot_lift_offs, slip.foot_rolls), ([0, 0], [0, 0]));
-        assert!(summary(&ideal).slip.is_none());
+        assert!(s.violations.foot_cop_m == 0.0, "{}", s.violations.foot_cop_m);
+        // The report's comparison, over the whole run (both plants end at the same tick).
+        assert_eq!(ideal.samples.len(), rapier.samples.len());
+        let m = Comparison::of(&rapier, &ideal).maxima();
+        println!("{}: {m:?}", motion.name());
+        // Measured: CoM 2.1 / 2.1 mm, joints 1.0e-2 / 9.7e-3 rad, feet 9.9 / 9.9 N, seat 8.7 / 8.6 N
+        // (rapier's soft contacts and first-order integrator against the ideal plant's RK4; the
+        // largest differences late in sitting, where the seat unloads).
+        assert!(m.com_m < 5e-3, "{}: CoM paths {} m apart", motion.name(), m.com_m);
+        assert!(m.joints_rad < 2e-2, "{}: joints {} rad apart", motion.name(), m.joints_rad);
+        assert!(m.feet_fz_n < 25.0 && m.seat_fz_n < 20.0, "{}: {m:?}", motion.name());
     }
 }
 
 #[test]
 fn a_chair_the_ideal_plant_says_slips_slips_on_rapier() {
     let m = MotionChoice::ChairToStand;
-    let excess = |mu| summary(&run(PlantKind::Ideal, m, Some(HOLDING_S), Some(mu))).violations.friction_chair_n.max();
-    let slid = |mu| summary(&run(PlantKind::Rapier, m, Some(HOLDING_S), Some(mu))).slip.expect("slip").distance_m[2];
+    let excess = |mu| summary(&run(PlantKind::Ideal, m, Some(SITTING_S), Some(mu))).violations.friction_chair_n.max();
+    let slid = |mu| summary(&run(PlantKind::Rapier, m, Some(SITTING_S), Some(mu))).slip.expect("slip").distance_m[2];
     let (low, nominal) = (0.2, 0.5);
     // Measured: the ideal plant's chair cone exceeded by 74 N at mu 0.2, not at all at 0.5;
     // rapier's seat slides 14 mm at mu 0.2, 0.1 mm at 0.5.
     assert!(excess(low) > 30.0 && excess(nominal) <= 0.0);
     let (s_low, s_nominal) = (slid(low), slid(nominal));
     assert!(s_low > 5e-3 && s_nominal < 1e-3, "seat slip {s_low} m at mu {low}, {s_nominal} m at {nominal}");
-}
-
-#[test]
-fn where_the_ideal_feet_pull_the_rapier_feet_roll() {
-    // The nominal chair-to-stand: on the ideal plant each foot's centre of pressure leaves its
-    // sole behind the heel from 1.37 s (late sitting) into stand 1, by up to 9.6 cm; the
-    // bilateral feet hold it. On rapier the feet roll back there, and the run fails.
-    let m = MotionChoice::ChairToStand;
-    let ideal = summary(&run(PlantKind::Ideal, m, None, None));
-    assert!(ideal.success, "{:?}", ideal.failures);
-    assert!(ideal.violations.foot_cop_m > 0.05, "{}", ideal.violations.foot_cop_m);
-    let rapier = summary(&run(PlantKind::Rapier, m, None, None));
-    let slip = rapier.slip.expect("slip");
-    assert!(slip.foot_rolls.iter().all(|n| *n > 0), "{slip:?}");
-    assert!(!rapier.success);
-    assert_eq!(rapier.plant, "rapier");
 }

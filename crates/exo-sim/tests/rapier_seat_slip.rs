@@ -31,6 +31,9 @@ fn pushed(mu_chair: f64) -> f64 {
 fn a_push_slides_the_pelvis_on_a_slippery_seat_only() {
     let slippery = pushed(0.05);
     let grippy = pushed(0.5);
-    assert!(slippery > 0.01, "the slippery seat slid only {slippery} m");
+    // Measured: 7.0 mm at mu 0.05 (the motions' seated pose since their feet's CoP bound; over
+    // 1 cm before), 1e-6 m at 0.5: the feet's friction holds the rest of the push, and the pelvis
+    // slides on the joints' PD compliance.
+    assert!(slippery > 5e-3, "the slippery seat slid only {slippery} m");
     assert!(grippy < 1e-3, "the grippy seat slid {grippy} m");
 }

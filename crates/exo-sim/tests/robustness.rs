@@ -9,7 +9,7 @@ use exo_sim::metrics::summarize;
 use exo_sim::robustness::analysis::{conclusions, json, Verdict};
 use exo_sim::robustness::cases::{Selection, Test};
 use exo_sim::robustness::{run, Study, StudyOptions, STUDY_SUBSTEPS};
-use exo_sim::scenario::{MotionChoice, Scenario, UserChoice};
+use exo_sim::scenario::{MotionChoice, Scenario, Spasticity};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -29,9 +29,10 @@ fn every_reduced_case_runs_once_and_lands_in_the_json() {
     let s = study();
     // Per motion: user1, two heights, zero force, right spasticity, knee deficiency,
     // Section VIII at 0.62 m (lit1, ours under the baseline, ours under SU = Table 3's 0.62 m),
-    // and two faults (one tick of latency, the right foot's sensors stuck at zero).
-    assert_eq!(s.runs.len(), 2 * 11);
-    assert_eq!(s.simulated, 2 * 11);
+    // two faults (one tick of latency, the right foot's sensors stuck at zero), and user1 on both
+    // plants (on the ideal one the Table 2 run).
+    assert_eq!(s.runs.len(), 2 * 13);
+    assert_eq!(s.simulated, 2 * 12);
     let j = json(s);
     for motion in ["chair-to-stand", "chair-to-crouch-to-stand"] {
         for (test, case) in [
@@ -45,6 +46,8 @@ fn every_reduced_case_runs_once_and_lands_in_the_json() {
             ("baseline", "ours_su/0.62"),
             ("sensor_faults", "latency_1_tick"),
             ("sensor_faults", "right_foot_stuck"),
+            ("real_contacts", "user1/ideal"),
+            ("real_contacts", "user1/rapier"),
         ] {
             let summary = &j["runs"][test][motion][case];
             assert!(summary["success"].is_boolean(), "{test}/{motion}/{case}: {summary}");
@@ -63,9 +66,12 @@ fn every_reduced_case_runs_once_and_lands_in_the_json() {
 fn conclusions_that_hold_on_our_model() {
     let c = conclusions(study());
     let verdict = |key: &str| c.iter().find(|c| c.key == key).map(|c| (c.verdict, c.evidence.clone())).expect(key);
-    // Table 4: both motions stand up without the user's force.
+    // Table 4: with feet that cannot pull (the motions' and the QP's CoP bounds), neither motion
+    // stands up without the user's force: the motions need 68-84 N a hand just after lift-off
+    // (trajectories/REPORT.md), and without it the QP finds no torques that keep the feet's
+    // CoPs in their soles.
     let (v, e) = verdict("zero_user_force");
-    assert_eq!(v, Verdict::Reproduced, "{e}");
+    assert_eq!(v, Verdict::NotReproduced, "{e}");
     // Section VI-C: SP's equilibrium is exponentially stable for both motions.
     let (v, e) = verdict("stability");
     assert_eq!(v, Verdict::Reproduced, "{e}");
@@ -118,9 +124,12 @@ fn the_controller_survives_latency_and_a_dead_foot_and_reports_the_foot() {
 
 #[test]
 fn one_substep_gives_the_summary_of_four() {
-    // User 1 on chair-to-stand: the most violent case (pitch acceleration in the thousands).
+    // Both knees spastic on chair-to-stand: the feet's and the chair's cones exceeded by 48 N and
+    // 85 N, the joints by 1.7 deg (User 1, the most violent case before the motions' CoP bound,
+    // now collapses: a diverging run is not one step size's approximation of the other's).
     let root = root();
-    let scenario = Scenario { user: UserChoice::Named("user1".into()), ..Scenario::default() };
+    let spasticity = Some(Spasticity::parse("both").expect("both"));
+    let scenario = Scenario { spasticity, ..Scenario::default() };
     let model = exo_dynamics::Model::from_urdf_file(
         root.join("assets/urdf/exo_nominal.urdf"),
         exo_dynamics::urdf::Base::Floating,
@@ -156,6 +165,7 @@ fn the_report_and_its_files_are_written() {
         "## Table 2: users",
         "## Section VIII",
         "## Sensor and actuator faults (not in the paper)",
+        "## Real contacts: the friction cases on the rapier plant (not in the paper)",
         "## Section VI-C",
     ] {
         assert!(report.contains(heading), "{heading}");

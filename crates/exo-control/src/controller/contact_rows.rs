@@ -1,6 +1,7 @@
 //! The inequality rows of eq. 34 that act on the contact wrenches: unilateral contact
-//! (Fz >= 0), friction pyramids (eq. 9-10), torsional friction (eq. 11) and the ZMP in a
-//! support polygon (eq. 12-14), all linear and homogeneous in (Gamma, zeta_world):
+//! (Fz >= 0), friction pyramids (eq. 9-10), torsional friction (eq. 11), each foot's own centre
+//! of pressure in its sole (not in the paper) and the ZMP in a support polygon (eq. 12-14), all
+//! linear and homogeneous in (Gamma, zeta_world):
 //! `S Gamma + W zeta_world <= 0`. With Gamma = G0 + Gx x and zeta_world = R zeta they become
 //! rows in x (see [`super::DomainController`]).
 //!
@@ -11,6 +12,13 @@
 //! axis add up to `-2 mu/sqrt(2) Fz <= 0` (mu > 0), so it holds whenever they do (a redundant
 //! row costs the interior-point method a slack and a dual for nothing: one step of the tick
 //! budget, benches/README.md).
+//!
+//! A foot's CoP (DESIGN.md's wrench at the sole centre, turned into sole axes by the sole's
+//! rotation R: f_s = R^T f, m_s = R^T m) is `(-m_s,y / f_s,z, m_s,x / f_s,z)`; in its
+//! [`SoleRectangle`] `[x0, x1] x [y0, y1]` it is 4 rows, `-m_s,y - x1 f_s,z <= 0`,
+//! `m_s,y + x0 f_s,z <= 0`, `m_s,x - y1 f_s,z <= 0`, `-m_s,x + y0 f_s,z <= 0`, rewritten each
+//! tick with R. The ZMP of all the contacts alone lets a foot pull (its CoP behind its heel
+//! while the chair carries the rest): a real foot then rolls.
 //!
 //! ZMP (DESIGN.md, trajectories/README.md): the total force f and moment n about the world
 //! origin of the feet's and chair's wrenches and of the user's force at the torso top;
@@ -24,14 +32,19 @@ use nalgebra::{SMatrix, Vector3};
 
 use super::elimination::{ContactElimination, NC_MAX};
 use super::error::ControlError;
+use super::sole::SoleRectangle;
 use crate::motion::Contact;
 
 /// The most vertices a support polygon may have.
 pub const MAX_POLYGON_VERTICES: usize = 16;
-/// The most wrench rows: two feet (7 each), the chair (5) and the polygon's edges.
+/// The most wrench rows: two feet, the chair and the polygon's edges.
 pub const MAX_WRENCH_ROWS: usize = 2 * FOOT_ROWS + CHAIR_ROWS + MAX_POLYGON_VERTICES;
-/// Rows per foot.
-pub const FOOT_ROWS: usize = 6;
+/// Rows per foot: friction (4), torsion (2), CoP (4).
+pub const FOOT_ROWS: usize = FOOT_FRICTION_ROWS + COP_ROWS;
+/// A foot's friction and torsion rows.
+const FOOT_FRICTION_ROWS: usize = 6;
+/// A foot's CoP rows.
+const COP_ROWS: usize = 4;
 /// Rows of the chair.
 pub const CHAIR_ROWS: usize = 4;
 
@@ -96,8 +109,12 @@ impl HalfPlanes {
 #[derive(Debug, Clone)]
 pub struct ContactRows {
     m: usize,
+    /// First CoP row (4 a foot, in Gamma order), then the ZMP rows.
+    cop_start: usize,
     /// First ZMP row.
     zmp_start: usize,
+    /// The right and left soles' CoP regions.
+    soles: [SoleRectangle; 2],
     polygon: HalfPlanes,
     s: SMatrix<f64, MAX_WRENCH_ROWS, NC_MAX>,
     w: SMatrix<f64, MAX_WRENCH_ROWS, 3>,
@@ -105,12 +122,14 @@ pub struct ContactRows {
 
 impl ContactRows {
     /// The rows for `elim`'s contacts with friction coefficients `mu_feet`, `mu_chair`, the
-    /// torsional coefficient `gamma` (m) and the ZMP polygon `polygon`.
+    /// torsional coefficient `gamma` (m), the right and left feet's CoP regions `soles` and the
+    /// ZMP polygon `polygon`.
     pub fn new(
         elim: &ContactElimination,
         mu_feet: f64,
         mu_chair: f64,
         gamma: f64,
+        soles: [SoleRectangle; 2],
         polygon: HalfPlanes,
     ) -> Result<Self, ControlError> {
         for (field, v) in [("mu_feet", mu_feet), ("mu_chair", mu_chair), ("gamma_feet_m", gamma)] {
@@ -118,7 +137,8 @@ impl ContactRows {
                 return Err(ControlError::BadSetting { field });
             }
         }
-        let mut rows = ContactRows { m: 0, zmp_start: 0, polygon, s: SMatrix::zeros(), w: SMatrix::zeros() };
+        let mut rows =
+            ContactRows { m: 0, cop_start: 0, zmp_start: 0, soles, polygon, s: SMatrix::zeros(), w: SMatrix::zeros() };
         let mut r = 0;
         for k in 0..elim.contacts().len() {
             let Some((contact, o, _)) = elim.contact(k) else { continue };
@@ -138,15 +158,44 @@ impl ContactRows {
                 }
             }
         }
-        rows.zmp_start = r;
-        rows.m = r + polygon.len();
+        rows.cop_start = r;
+        let feet = elim.contacts().filter(|&c| c != Contact::Chair).count();
+        rows.zmp_start = r + COP_ROWS * feet;
+        rows.m = rows.zmp_start + polygon.len();
         rows.update(elim);
         Ok(rows)
     }
 
-    /// Rewrites the ZMP rows for the current contact and torso-top positions (the friction
-    /// rows are constant). Allocation-free.
+    /// Rewrites the CoP rows for the soles' current rotations and the ZMP rows for the current
+    /// contact and torso-top positions (the friction rows are constant). Allocation-free.
     pub fn update(&mut self, elim: &ContactElimination) {
+        if self.m == 0 {
+            return; // cleared
+        }
+        let mut r = self.cop_start;
+        for k in 0..elim.contacts().len() {
+            let Some((contact, o, _)) = elim.contact(k) else { continue };
+            let sole = match contact {
+                Contact::RightFoot => self.soles[0],
+                Contact::LeftFoot => self.soles[1],
+                Contact::Chair => continue,
+            };
+            let Some(rot) = elim.contact_rotation(k) else { continue };
+            // m_s,x = R[:, 0] . m, m_s,y = R[:, 1] . m, f_s,z = R[:, 2] . f.
+            let rows: [([f64; 2], f64); COP_ROWS] = [
+                ([0.0, -1.0], -sole.x[1]),
+                ([0.0, 1.0], sole.x[0]),
+                ([1.0, 0.0], -sole.y[1]),
+                ([-1.0, 0.0], sole.y[0]),
+            ];
+            for (i, (m_coef, fz_coef)) in rows.into_iter().enumerate() {
+                for a in 0..3 {
+                    self.s[(r + i, o + a)] = fz_coef * rot[(a, 2)];
+                    self.s[(r + i, o + 3 + a)] = m_coef[0] * rot[(a, 0)] + m_coef[1] * rot[(a, 1)];
+                }
+            }
+            r += COP_ROWS;
+        }
         for e in 0..self.polygon.len() {
             let r = self.zmp_start + e;
             let Some((a, b)) = self.polygon.edge(e) else { continue };
@@ -173,6 +222,7 @@ impl ContactRows {
     /// Drops every row (the baseline controller of Section VIII keeps no contact constraint).
     pub fn clear(&mut self) {
         self.m = 0;
+        self.cop_start = 0;
         self.zmp_start = 0;
         self.polygon.n = 0;
     }
@@ -185,6 +235,11 @@ impl ContactRows {
     /// True when there are no rows (only after [`ContactRows::clear`]).
     pub fn is_empty(&self) -> bool {
         self.m == 0
+    }
+
+    /// The first CoP row: 4 a foot in Gamma order (module docs), the ZMP rows after them.
+    pub fn cop_start(&self) -> usize {
+        self.cop_start
     }
 
     /// The first ZMP row.

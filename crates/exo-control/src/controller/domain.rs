@@ -52,6 +52,7 @@ use super::contact_rows::{zmp, ContactRows, HalfPlanes, MAX_WRENCH_ROWS};
 use super::elimination::{ContactElimination, NC_MAX, NU, NV, NX};
 use super::error::{check_finite, ControlError};
 use super::reduction::Reduction;
+use super::sole::SoleRectangle;
 use crate::bezier::{BezierOutputs, Reanchor};
 use crate::motion::{Contact, Domain, Meta, ZmpPolygon};
 use crate::outputs::{
@@ -106,7 +107,11 @@ pub struct DomainSettings {
     /// crouch motion's closed loop ends 2-3 mN m outside a foot's torsion cone (the solution
     /// meets its rows less tightly), hence 1e3. Clarabel's tolerances stay relative.
     pub cost_scale: f64,
-    /// Keep the contact wrenches feasible: the friction, torsion and ZMP rows of eq. 34
+    /// How far inside its sole each foot's own centre of pressure is kept, m (default 0.01; at
+    /// least 0 and less than half the sole's width). Not in the paper (`contact_rows`); the
+    /// motions keep theirs 0.02 m inside.
+    pub foot_cop_margin_m: f64,
+    /// Keep the contact wrenches feasible: the friction, torsion, CoP and ZMP rows of eq. 34
     /// (default true). False gives Section VIII's baseline QP I/O controller: the torque and
     /// user-force error under the dynamics and the torque bounds only.
     pub contact_constraints: bool,
@@ -128,6 +133,7 @@ impl Default for DomainSettings {
             soft_equality_weight: 1e4,
             qp: QpSettings { equilibrate: false, ..QpSettings::default() },
             cost_scale: 1e3,
+            foot_cop_margin_m: 0.01,
             contact_constraints: true,
             soft_outputs: false,
         }
@@ -467,8 +473,11 @@ impl DomainController {
         }
         let elim = ContactElimination::new(model, contacts)?;
         let f = &meta.friction;
+        let sole =
+            |foot| SoleRectangle::from_model(model, foot)?.shrunk(settings.foot_cop_margin_m, "foot_cop_margin_m");
+        let soles = [sole(Contact::RightFoot)?, sole(Contact::LeftFoot)?];
         let mut rows =
-            ContactRows::new(&elim, f.mu_feet, f.mu_chair, f.gamma_feet_m, HalfPlanes::from_polygon(polygon)?)?;
+            ContactRows::new(&elim, f.mu_feet, f.mu_chair, f.gamma_feet_m, soles, HalfPlanes::from_polygon(polygon)?)?;
         if !settings.contact_constraints {
             rows.clear();
         }

@@ -75,6 +75,8 @@ pub struct ContactElimination {
     j_ext: SMatrix<f64, 3, NV>,
     rotation: Matrix3<f64>,
     positions: [Vector3<f64>; 3],
+    /// The contact frames' rotations (frame axes to world).
+    orientations: [Matrix3<f64>; 3],
     top: Vector3<f64>,
     g0: SVector<f64, NC_MAX>,
     gx: SMatrix<f64, NC_MAX, NX>,
@@ -126,6 +128,7 @@ impl ContactElimination {
             j_ext: SMatrix::zeros(),
             rotation: Matrix3::identity(),
             positions: [Vector3::zeros(); 3],
+            orientations: [Matrix3::identity(); 3],
             top: Vector3::zeros(),
             g0: SVector::zeros(),
             gx: SMatrix::zeros(),
@@ -155,7 +158,8 @@ impl ContactElimination {
                 }
                 self.jdot_qdot[offset + r] = acc[r];
             }
-            self.positions[k] = frame_placement(model, &mut self.data, q, frame)?.translation;
+            let pose = frame_placement(model, &mut self.data, q, frame)?;
+            (self.positions[k], self.orientations[k]) = (pose.translation, pose.rotation);
         }
         frame_jacobian(model, &mut self.data, q, self.torso_top, &mut jac_view(&mut self.frame_jac))?;
         self.top = frame_placement(model, &mut self.data, q, self.torso_top)?.translation;
@@ -206,6 +210,11 @@ impl ContactElimination {
     /// Contact `k`'s first row in Gamma, its dimension and its frame's world position.
     pub fn contact(&self, k: usize) -> Option<(Contact, usize, Vector3<f64>)> {
         (k < self.n_contacts).then(|| (self.slots[k].contact, self.slots[k].offset, self.positions[k]))
+    }
+
+    /// Contact `k`'s frame rotation (frame axes to world): a sole's axes.
+    pub fn contact_rotation(&self, k: usize) -> Option<&Matrix3<f64>> {
+        self.orientations[..self.n_contacts].get(k)
     }
 
     /// D(q) (18 x 18).

@@ -1,9 +1,11 @@
-//! The cases of the robustness study: Tables 2-6 (Section VII) and the literature comparison
-//! of Section VIII, for each motion, as scenarios and controllers.
+//! The cases of the robustness study: Tables 2-6 (Section VII), the literature comparison of
+//! Section VIII, the sensor faults and the friction-violating cases on both plants, for each
+//! motion, as scenarios, controllers and plants.
 
 use serde::Serialize;
 
 use crate::faults::{Encoders, Faults, ImuFault, Ripple};
+use crate::loop_plant::PlantKind;
 use crate::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 /// The chair heights of Table 3, m: 0.45 to 0.75 in 0.01 steps.
@@ -31,11 +33,14 @@ pub enum Test {
     Baseline,
     /// Sensor and actuator faults (issue 8; not in the paper).
     SensorFaults,
+    /// The cases whose contacts the paper's simulator finds violated, on the ideal and the
+    /// rapier plant (issue 9; not in the paper).
+    RealContacts,
 }
 
 impl Test {
     /// Every test, in the report's order.
-    pub const ALL: [Test; 7] = [
+    pub const ALL: [Test; 8] = [
         Test::Users,
         Test::ChairHeight,
         Test::ZeroUserForce,
@@ -43,6 +48,7 @@ impl Test {
         Test::TorqueDeficiency,
         Test::Baseline,
         Test::SensorFaults,
+        Test::RealContacts,
     ];
 
     /// The key in `robustness.json`.
@@ -55,6 +61,7 @@ impl Test {
             Test::TorqueDeficiency => "torque_deficiency",
             Test::Baseline => "baseline",
             Test::SensorFaults => "sensor_faults",
+            Test::RealContacts => "real_contacts",
         }
     }
 
@@ -68,6 +75,7 @@ impl Test {
             Test::TorqueDeficiency => "Table 6: torque deficiency",
             Test::Baseline => "Section VIII: the literature's objectives",
             Test::SensorFaults => "Sensor and actuator faults (not in the paper)",
+            Test::RealContacts => "Real contacts: the friction cases on the rapier plant (not in the paper)",
         }
     }
 }
@@ -130,6 +138,8 @@ pub struct Case {
     pub scenario: Scenario,
     /// The controller.
     pub controller: ControllerChoice,
+    /// The plant.
+    pub plant: PlantKind,
 }
 
 /// How many cases: every cell, or a few per table (the tests).
@@ -161,7 +171,13 @@ pub fn cases(motion: MotionChoice, nominal_height_m: f64, selection: Selection) 
     let at_height =
         |h: f64| Scenario { chair_height: ((h - nominal_height_m).abs() > 1e-9).then_some(h), ..base.clone() };
     let user = |name: &str| Scenario { user: UserChoice::Named(name.into()), ..base.clone() };
-    let su = |test, key: String, scenario| Case { test, key, scenario, controller: ControllerChoice::Su };
+    let su = |test, key: String, scenario| Case {
+        test,
+        key,
+        scenario,
+        controller: ControllerChoice::Su,
+        plant: PlantKind::Ideal,
+    };
     let mut out = Vec::new();
 
     let users: Vec<&str> = if reduced { vec!["user1"] } else { TABLE1_USERS.iter().map(|(name, _)| *name).collect() };
@@ -202,6 +218,7 @@ pub fn cases(motion: MotionChoice, nominal_height_m: f64, selection: Selection) 
                 key: format!("{}/{key}", o.key()),
                 scenario: scenario.clone(),
                 controller: ControllerChoice::Baseline(*o),
+                plant: PlantKind::Ideal,
             });
         }
     }
@@ -212,6 +229,28 @@ pub fn cases(motion: MotionChoice, nominal_height_m: f64, selection: Selection) 
     for (key, faults) in sensor_faults()? {
         if !reduced || REDUCED_FAULTS.contains(&key) {
             out.push(su(Test::SensorFaults, key.to_string(), Scenario { faults, ..base.clone() }));
+        }
+    }
+
+    // Each case on both plants, keyed `case/plant` (the ideal runs are those of the tables).
+    let contact_cases: Vec<(String, Scenario)> = if reduced {
+        vec![("user1".to_string(), user("user1"))]
+    } else {
+        let mut v = vec![("nominal".to_string(), base.clone()), ("user1".to_string(), user("user1"))];
+        for side in ["right", "left", "both"] {
+            let s = Spasticity::parse(side).map_err(|e| e.to_string())?;
+            v.push((format!("spasticity_{side}"), Scenario { spasticity: Some(s), ..base.clone() }));
+        }
+        for (key, motors) in &DEFICIENCIES {
+            let d = TorqueDeficiency::parse(motors).map_err(|e| e.to_string())?;
+            v.push((format!("deficiency_{key}"), Scenario { torque_deficiency: Some(d), ..base.clone() }));
+        }
+        v
+    };
+    for (key, scenario) in contact_cases {
+        for plant in [PlantKind::Ideal, PlantKind::Rapier] {
+            let case = su(Test::RealContacts, format!("{key}/{}", plant.name()), scenario.clone());
+            out.push(Case { plant, ..case });
         }
     }
     Ok(out)
@@ -266,7 +305,7 @@ mod tests {
         assert_eq!(at("0.60").scenario, Scenario::default());
         assert_eq!(at("0.61").scenario.chair_height, Some(0.61));
         // Table 2: 4, Table 3: 31, Table 4: 1, Table 5: 3, Table 6: 3, Section VIII: 4 x 5,
-        // faults: 9.
-        assert_eq!(c.len(), 4 + 31 + 1 + 3 + 3 + 20 + 9);
+        // faults: 9, real contacts: 8 x 2.
+        assert_eq!(c.len(), 4 + 31 + 1 + 3 + 3 + 20 + 9 + 16);
     }
 }

@@ -138,7 +138,7 @@ pub fn cell(test: Test, motion: MotionChoice, metric: Metric) -> Option<Cell> {
         (Test::TorqueDeficiency, Crouch, SteadyAngle) => c("×", "0.02 (knee, hip)"),
         (Test::TorqueDeficiency, C2s, SteadyAngle) => c("×", "0.01 (knee, hip)"),
 
-        (Test::Baseline | Test::SensorFaults, _, _) => return None,
+        (Test::Baseline | Test::SensorFaults | Test::RealContacts, _, _) => return None,
     })
 }
 

@@ -8,7 +8,7 @@ use super::analysis::{self, interval, Verdict};
 use super::cases::Test;
 use super::paper::{self, Metric};
 use super::{CaseRun, Study};
-use crate::metrics::{Summary, JOINT_TOLERANCE_DEG};
+use crate::metrics::{Summary, COM_NOT_OVER_FEET, FINAL_COM_HEIGHT_FRACTION, JOINT_TOLERANCE_DEG};
 
 /// Contact excess the tables list as a violation, N or N m (the paper lists 0.16 N), below the
 /// success rule's thresholds.
@@ -222,6 +222,72 @@ fn fault_section(out: &mut String, study: &Study) {
     }
 }
 
+/// Whether a run ended standing: every stage run, not stopped, the final CoM at least
+/// [`FINAL_COM_HEIGHT_FRACTION`] of the motion's height and over the feet (the success rule's criteria 1 and
+/// 2 without the set-point errors).
+fn stood_up(s: &Summary) -> bool {
+    s.stopped.is_none()
+        && s.domains.len() == 4
+        && s.final_com_height_m >= FINAL_COM_HEIGHT_FRACTION * s.nominal_final_com_height_m
+        && !s.failures.iter().any(|f| f == COM_NOT_OVER_FEET)
+}
+
+/// The friction cases on both plants: what the ideal plant counts beside what rapier does.
+fn contact_section(out: &mut String, study: &Study) {
+    let _ = writeln!(out, "\n## {}\n", Test::RealContacts.title());
+    let _ = writeln!(
+        out,
+        "The paper's simulator holds every contact and counts its violations; the rapier plant (README, \
+         \"Plants\") lets a foot or the seat slip, roll or lift off. Each case on both: the ideal plant's \
+         verdict and contact excess (feet friction and torsion, chair friction, how far a foot's own centre of \
+         pressure left its sole), then on rapier whether the exo-system stood up (every stage run, the final CoM \
+         at least 0.95 of the motion's and over the feet) and the success rule's verdict, how far each contact \
+         slid while touching, the feet's lift-offs and ticks rolled past 0.05 rad, and the final CoM height \
+         against the motion's.\n"
+    );
+    for &m in &study.options.motions {
+        let runs: Vec<&CaseRun> = study.of(m, Test::RealContacts).collect();
+        let ideal: Vec<&CaseRun> = runs.iter().copied().filter(|r| r.case.key.ends_with("/ideal")).collect();
+        if ideal.is_empty() {
+            continue;
+        }
+        let _ = writeln!(out, "**{}**\n", m.name());
+        let _ = writeln!(
+            out,
+            "| case | ideal | feet (N, N m) | chair (N) | foot CoP out (cm) | rapier: stood up | rapier | feet slip R / L (mm) | seat slip (mm) | lift-offs R / L | rolled ticks R / L | final CoM (m) | rapier's failed criteria |"
+        );
+        let _ = writeln!(out, "|---|---|---:|---:|---:|---|---|---|---:|---|---|---|---|");
+        for i in ideal {
+            let case = i.case.key.trim_end_matches("/ideal");
+            let Some(r) = runs.iter().find(|r| r.case.key == format!("{case}/rapier")) else { continue };
+            let (si, sr) = (&i.summary, &r.summary);
+            let v = &si.violations;
+            let slip = sr.slip.unwrap_or_default();
+            let _ = writeln!(
+                out,
+                "| {case} | {} | {:.1} | {:.1} | {:.1} | {} | {} | {:.1} / {:.1} | {:.1} | {} / {} | {} / {} | {:.3} / {:.3} | {} |",
+                if si.success { "SUCCESS" } else { "FAILED" },
+                v.friction_feet_n.max().max(v.torsion_feet_nm).max(0.0),
+                v.friction_chair_n.max().max(0.0),
+                100.0 * v.foot_cop_m,
+                if stood_up(sr) { "yes" } else { "**no**" },
+                if sr.success { "SUCCESS" } else { "FAILED" },
+                1e3 * slip.distance_m[0],
+                1e3 * slip.distance_m[1],
+                1e3 * slip.distance_m[2],
+                slip.foot_lift_offs[0],
+                slip.foot_lift_offs[1],
+                slip.foot_rolls[0],
+                slip.foot_rolls[1],
+                sr.final_com_height_m,
+                sr.nominal_final_com_height_m,
+                sr.failures.join("; ")
+            );
+        }
+        let _ = writeln!(out);
+    }
+}
+
 /// The report's Markdown; `plots` are (file, caption) pairs in the same directory.
 pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
     let mut out = String::new();
@@ -311,6 +377,7 @@ pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
     }
 
     fault_section(&mut out, study);
+    contact_section(&mut out, study);
 
     let _ = writeln!(out, "\n## Section VI-C: stability of SP\n");
     for (m, s) in &study.stability {
