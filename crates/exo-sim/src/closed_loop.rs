@@ -28,7 +28,7 @@ use exo_dynamics::{center_of_mass, frame_placement, Data, Model};
 use nalgebra::Vector3;
 
 use crate::faults::{Faults, SensorPath};
-use crate::initial::{seated_pose, InitialError};
+use crate::initial::{seated_pose, InitialError, Soles};
 use crate::loop_plant::{LoopPlant, PlantKind, RapierLoop, Slip};
 use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantError, PlantSettings, Violations, GAMMA_LEN};
 use crate::rapier_plant::{RapierError, RapierPlant, RapierSettings};
@@ -203,8 +203,14 @@ pub fn simulate(
     }
     let chair_height = scenario.chair_height.unwrap_or(motion.meta.chair_height_m);
     let first = motion.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
-    let q0 = if scenario.chair_height.is_some() {
-        seated_pose(&plant_model, &first.q, chair_height)?
+    // The rapier plant's ground and seat are real: another user's model seated at the motion's
+    // knot may hold its feet above or in the ground (User 1: 4.4 cm above), so its pose is
+    // re-solved with the soles on the ground (the ideal plant anchors the contacts where they
+    // are, as the paper's simulator).
+    let rapier_user = settings.plant_kind == PlantKind::Rapier && plant_urdf != controller_urdf;
+    let soles = if settings.plant_kind == PlantKind::Rapier { Soles::OnGround } else { Soles::AsInKnot };
+    let q0 = if scenario.chair_height.is_some() || rapier_user {
+        seated_pose(&plant_model, &first.q, chair_height, soles)?
     } else {
         first.q.to_vec()
     };

@@ -1,8 +1,9 @@
 //! The initial seated pose of a run on a chair of a given height (Section VII-B).
 //!
 //! The motion's first knot is seated at rest on its own chair height. For another height the
-//! pose is re-solved: the soles stay flat where the motion puts them (both 6-D poses), the
-//! sitting point is at the new height, the torso pitch is the motion's; among the poses that
+//! pose is re-solved: the soles stay flat where the motion puts them (both 6-D poses; with
+//! [`Soles::OnGround`], moved onto the ground, for a plant whose ground is real and whose model
+//! is not the motion's), the sitting point is at the new height, the torso pitch is the motion's; among the poses that
 //! meet these 14 conditions, the one closest to the first knot (Euclidean in q). Solved by
 //! Gauss-Newton steps on the conditions, each followed by the projection of (q0 - q) onto their
 //! null space (the minimum-norm correction); once that projection no longer moves q (or after
@@ -36,13 +37,30 @@ pub enum InitialError {
     },
 }
 
+/// Where the soles of a re-solved seated pose go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Soles {
+    /// Where they are in `q0` (on `model`).
+    AsInKnot,
+    /// Flat on the ground (z = 0) below where they are in `q0`, their heading kept: another
+    /// user's model at the motion's knot may hold its feet above or in the ground.
+    OnGround,
+}
+
 /// The seated pose at `height` (m) closest to `q0` (the motion's first knot, seated at its own
-/// height) with the soles where they are in `q0` and the torso pitch of `q0`.
-pub fn seated_pose(model: &Model, q0: &[f64], height: f64) -> Result<Vec<f64>, InitialError> {
+/// height) with the soles as `soles` says and the torso pitch of `q0`.
+pub fn seated_pose(model: &Model, q0: &[f64], height: f64, soles: Soles) -> Result<Vec<f64>, InitialError> {
     let id = |name: &'static str| model.frame_id(name).ok_or(InitialError::MissingFrame(name));
     let (r, l, seat) = (id("r_sole")?, id("l_sole")?, id("sitting_point")?);
     let mut data = Data::new(model);
-    let feet = [frame_placement(model, &mut data, q0, r)?, frame_placement(model, &mut data, q0, l)?];
+    let mut feet = [frame_placement(model, &mut data, q0, r)?, frame_placement(model, &mut data, q0, l)?];
+    if soles == Soles::OnGround {
+        for f in &mut feet {
+            let heading = f.rotation[(1, 0)].atan2(f.rotation[(0, 0)]);
+            f.translation.z = 0.0;
+            f.rotation = *nalgebra::Rotation3::from_axis_angle(&Vector3::z_axis(), heading).matrix();
+        }
+    }
     let nv = q0.len();
     let mut q = DVector::from_column_slice(q0);
     let target = DVector::from_column_slice(q0);

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use exo_dynamics::urdf::Base;
 use exo_dynamics::{frame_placement, Data, Model};
 use exo_sim::closed_loop::{simulate, Run, RunSettings};
-use exo_sim::initial::seated_pose;
+use exo_sim::initial::{seated_pose, Soles};
 use exo_sim::scenario::{joint_slot, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 fn root() -> PathBuf {
@@ -35,13 +35,13 @@ fn the_seated_pose_is_resolved_for_the_chair_height() {
     // Table 3's extremes too: near full leg extension on the highest chairs.
     let crouch = exo_control::Motion::load(root().join("trajectories/chair_to_crouch_to_stand.mcap")).expect("motion");
     for h in [0.45, 0.75, 0.74] {
-        let q = seated_pose(&model, &crouch.domains[0].knots[0].q, h).expect("crouch pose");
+        let q = seated_pose(&model, &crouch.domains[0].knots[0].q, h, Soles::AsInKnot).expect("crouch pose");
         assert!((pose(&q, "sitting_point", &mut data).translation.z - h).abs() < 1e-9, "crouch h {h}");
     }
     let motion = exo_control::Motion::load(root().join("trajectories/chair_to_stand.mcap")).expect("motion");
     let q0 = motion.domains[0].knots[0].q;
     for h in [0.45, 0.5, 0.6, 0.7, 0.74, 0.75] {
-        let q = seated_pose(&model, &q0, h).expect("pose");
+        let q = seated_pose(&model, &q0, h, Soles::AsInKnot).expect("pose");
         assert!((pose(&q, "sitting_point", &mut data).translation.z - h).abs() < 1e-9, "h {h}");
         for sole in ["l_sole", "r_sole"] {
             let (a, b) = (pose(&q, sole, &mut data), pose(&q0, sole, &mut data));
@@ -51,10 +51,28 @@ fn the_seated_pose_is_resolved_for_the_chair_height() {
         assert!((q[4] - q0[4]).abs() < 1e-12, "h {h}: the torso pitch is the motion's");
     }
     // The motion's own height gives its own first knot back.
-    let q = seated_pose(&model, &q0, motion.meta.chair_height_m).expect("pose");
+    let q = seated_pose(&model, &q0, motion.meta.chair_height_m, Soles::AsInKnot).expect("pose");
     assert!(q.iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-9));
     // Out of the legs' reach: a typed error, no panic.
-    assert!(seated_pose(&model, &q0, 1.5).is_err());
+    assert!(seated_pose(&model, &q0, 1.5, Soles::AsInKnot).is_err());
+    // Another user's model at the motion's knot: User 1's soles hang 4.4 cm above the ground;
+    // on the ground, flat, heading kept, the seat at the height.
+    let user1 = Model::from_urdf_file(root().join("assets/urdf/exo_user1.urdf"), Base::Floating).expect("user1");
+    let mut d1 = Data::new(&user1);
+    let at = |q: &[f64], name: &str, d: &mut Data| {
+        frame_placement(&user1, d, q, user1.frame_id(name).expect("frame")).expect("placement")
+    };
+    assert!(at(&q0, "l_sole", &mut d1).translation.z > 0.04);
+    let q = seated_pose(&user1, &q0, 0.6, Soles::OnGround).expect("user1 pose");
+    assert!((at(&q, "sitting_point", &mut d1).translation.z - 0.6).abs() < 1e-9);
+    for sole in ["l_sole", "r_sole"] {
+        let (a, b) = (at(&q, sole, &mut d1), at(&q0, sole, &mut d1));
+        assert!(
+            a.translation.z.abs() < 1e-9 && (a.rotation[(2, 2)] - 1.0).abs() < 1e-9,
+            "{sole} not flat on the ground"
+        );
+        assert!((a.translation.xy() - b.translation.xy()).norm() < 1e-9, "{sole} moved along the ground");
+    }
 }
 
 #[test]

@@ -110,7 +110,7 @@ pub enum ControllerChoice {
     /// Ours: SU (eq. 34) and SP (eq. 44) with every contact constraint.
     Su,
     /// Section VIII's baseline QP I/O controller on these objectives: the torque and user-force
-    /// error under the dynamics and the torque bounds, no friction, torsion or ZMP rows, and the
+    /// error under the dynamics and the torque bounds, no friction, torsion, CoP or ZMP rows, and the
     /// outputs tracked in the least-squares sense (relaxed, as QP I/O controllers of the
     /// literature relax them: the six outputs of eq. 36 cannot all hold in the 3-DoF sitting
     /// domain). SP stays ours.

@@ -344,7 +344,7 @@ pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
     let _ = writeln!(out, "\n## {}\n", Test::Baseline.title());
     let _ = writeln!(
         out,
-        "The baseline QP I/O controller: the SU QP without the friction, torsion and ZMP rows (torque and \
+        "The baseline QP I/O controller: the SU QP without the friction, torsion, CoP and ZMP rows (torque and \
          user-force error, the dynamics, the torque bounds), on the objectives of eq. 36 or ours; `ours_su` is \
          our SU controller. The paper (chair-to-stand, 0.62 m): feet violations lit1 {} N, lit2 {} N, ours under \
          the baseline {} N, none under SU; every user fails under the baselines, User 3 succeeds with ours.\n",
