@@ -1,10 +1,10 @@
 //! The initial seated pose of a run on a chair of a given height (Section VII-B).
 //!
-//! The motion's first knot is seated at rest on its own chair height. For another height the
-//! pose is re-solved: the soles stay flat where the motion puts them (both 6-D poses; with
-//! [`Soles::OnGround`], moved onto the ground, for a plant whose ground is real and whose model
-//! is not the motion's), the sitting point is at the new height, the torso pitch is the motion's; among the poses that
-//! meet these 14 conditions, the one closest to the first knot (Euclidean in q). Solved by
+//! The motion's first knot is seated at rest on its own chair height. For another height (and on
+//! the rapier plant, whose ground is real, for another user's model) the pose is re-solved: the
+//! soles stay flat where the motion puts them (both 6-D poses; with [`Soles::OnGround`], flat on
+//! the ground below), the sitting point is at the new height, the torso pitch is the motion's;
+//! among the poses that meet these 14 conditions, the one closest to the first knot (Euclidean in q). Solved by
 //! Gauss-Newton steps on the conditions, each followed by the projection of (q0 - q) onto their
 //! null space (the minimum-norm correction); once that projection no longer moves q (or after
 //! half the iterations), plain Gauss-Newton steps take the conditions to 1e-12. (With the legs

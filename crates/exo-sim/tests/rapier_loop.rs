@@ -61,6 +61,14 @@ fn the_nominal_motions_stand_up_on_rapier_and_follow_the_ideal_plant() {
         assert!(m.com_m < 5e-3, "{}: CoM paths {} m apart", motion.name(), m.com_m);
         assert!(m.joints_rad < 2e-2, "{}: joints {} rad apart", motion.name(), m.joints_rad);
         assert!(m.feet_fz_n < 25.0 && m.seat_fz_n < 20.0, "{}: {m:?}", motion.name());
+        if motion == MotionChoice::ChairToStand {
+            // The report's section (the plot needs a font: plots.rs's tests).
+            let dir = std::env::temp_dir().join(format!("exo-rapier-report-{}", std::process::id()));
+            exo_sim::outputs::write_all(&rapier, &s, Some(&ideal), &dir, &root()).expect("outputs");
+            let report = std::fs::read_to_string(dir.join("report.md")).expect("report");
+            assert!(report.contains("## Against the other plant") && report.contains("rapier minus ideal"));
+            std::fs::remove_dir_all(&dir).ok();
+        }
     }
 }
 
