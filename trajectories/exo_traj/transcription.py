@@ -22,6 +22,9 @@ free duration; the feet placement and the chair point are decision variables too
   user force where it must vanish, the final knee of 15 deg), the inequality is left out at
   that knot: both together violate LICQ and stall IPOPT.
 - The torso pitch acceleration stays in the comfort band of Section V-1 (-660 / 494 deg/s^2).
+- Each foot's own centre of pressure stays inside its sole (`Settings.foot_cop_margin`) and its
+  torsion in a share of its cone (`Settings.torsion_share`); neither is in the paper, whose ZMP
+  of all the contacts lets a foot pull (trajectories/README.md).
 - The trapezoidal rule is second order and cheap, and its knots are exactly what the MCAP file
   stores (feedforward linear between knots).
 """
