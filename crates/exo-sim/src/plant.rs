@@ -79,17 +79,17 @@ pub use contacts::{Anchors, ContactSet, Drift, Wrenches, GAMMA_LEN};
 pub use error::{BuildError, PlantError};
 pub use gravity::with_gravity;
 pub use guard::LiftOff;
-/// The minimum-norm corner split of the force sensors, shared with the rapier plant.
-pub(crate) use sensors::SoleSensors;
 pub use sensors::{FootSensors, Imu, Sensors, CORNERS};
+/// The minimum-norm corner split of the force sensors, shared with the rapier plant.
+pub(crate) use sensors::{Reading, SoleSensors};
 pub use settings::{Friction, PlantSettings, MAX_BAUMGARTE_OMEGA_H};
 pub use violations::Violations;
 
 use std::path::Path;
 
 use exo_dynamics::urdf::Base;
-use exo_dynamics::{frame_placement, frame_velocity, Data, DynError, FrameId, Model, EXO_JOINT_ORDER};
-use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+use exo_dynamics::{frame_placement, Data, DynError, FrameId, Model, EXO_JOINT_ORDER};
+use nalgebra::Vector3;
 
 use contacts::{foot_error, ContactFrames};
 use kkt::{HeldInputs, Kkt, Vec18, VecGamma, NU, NV};
@@ -394,38 +394,16 @@ impl Plant {
                 self.evaluate_held(&held)?
             }
         };
-        let (qs, vs) = (self.state.q.as_slice(), self.state.v.as_slice());
-        let (model, data) = (&self.model, &mut self.kkt.data);
-        let imu_pose = frame_placement(model, data, qs, self.imu)?;
-        let vel = frame_velocity(model, data, qs, vs, self.imu)?;
-        let r = imu_pose.rotation;
-        let w = r.transpose() * Vector3::new(vel[3], vel[4], vel[5]);
-        let rot = Rotation3::from_matrix_unchecked(r);
-        let (roll, pitch, yaw) = rot.euler_angles();
-        let quat = UnitQuaternion::from_rotation_matrix(&rot);
-        let mut feet = [[0.0; 4]; 2];
-        for (k, wrench) in [eval.wrenches.right_foot(), eval.wrenches.left_foot()].into_iter().enumerate() {
-            let rs = frame_placement(model, data, qs, self.soles[k].sole)?.rotation.transpose();
-            let f = rs * Vector3::new(wrench[0], wrench[1], wrench[2]);
-            let m = rs * Vector3::new(wrench[3], wrench[4], wrench[5]);
-            feet[k] = self.soles[k].distribute(&Vector3::new(f.z, m.x, m.y));
-        }
-        let mut joint_positions = [0.0; NJ];
-        let mut joint_velocities = [0.0; NJ];
-        joint_positions.copy_from_slice(&qs[6..]);
-        joint_velocities.copy_from_slice(&vs[6..]);
-        Ok(Sensors {
+        let reading = sensors::Reading {
+            q: self.state.q.as_slice(),
+            v: self.state.v.as_slice(),
             t: self.t,
-            joint_positions,
-            joint_velocities,
-            imu: Imu {
-                roll_pitch_yaw: [roll, pitch, yaw],
-                quaternion: [quat.w, quat.i, quat.j, quat.k],
-                angular_velocity: [w.x, w.y, w.z],
-            },
-            feet: FootSensors { right: feet[0], left: feet[1] },
+            imu: self.imu,
+            soles: &self.soles,
+            wrenches: [eval.wrenches.right_foot(), eval.wrenches.left_foot()],
             seat_force: self.contacts.chair().then(|| eval.wrenches.chair_fz()),
-        })
+        };
+        Ok(reading.sensors(&self.model, &mut self.kkt.data)?)
     }
 
     fn evaluate_held(&mut self, held: &HeldInputs) -> Result<Evaluation, PlantError> {

@@ -62,12 +62,12 @@ pub use contacts::{ContactEvents, Touching};
 pub use error::RapierError;
 pub use settings::{RapierSettings, SEAT_BALL_RADIUS, SEAT_DEPTH, SEAT_THICKNESS, SEAT_WIDTH, SOLE_THICKNESS};
 
-use exo_dynamics::{frame_placement, frame_velocity, Data, FrameId, Model, Se3};
-use nalgebra::{DMatrix, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use exo_dynamics::{Data, FrameId, Model, Se3};
+use nalgebra::{DMatrix, Matrix3, Vector3};
 use rapier3d_f64::dynamics::{MultibodyJoint, RigidBodySet};
 use rapier3d_f64::pipeline::PhysicsWorld;
 
-use crate::plant::{FootSensors, Imu, Inputs, Sensors, SoleSensors, GAMMA_LEN};
+use crate::plant::{Inputs, Reading, Sensors, SoleSensors, GAMMA_LEN};
 use colliders::{BodyFrame, Colliders, PAIRS};
 use multibody::{Rig, NB, NJ};
 
@@ -323,38 +323,17 @@ impl RapierPlant {
     /// sole axes, split over the four corners as the ideal plant does) and the seat's vertical
     /// force while the seat touches. Before the first step the forces are zero.
     pub fn sensors(&mut self) -> Result<Sensors, RapierError> {
-        let (model, data, q) = (&self.model, &mut self.data, &self.q[..]);
-        let imu_pose = frame_placement(model, data, q, self.imu)?;
-        let vel = frame_velocity(model, data, q, &self.v, self.imu)?;
-        let r = imu_pose.rotation;
-        let w = r.transpose() * Vector3::new(vel[3], vel[4], vel[5]);
-        let rot = Rotation3::from_matrix_unchecked(r);
-        let (roll, pitch, yaw) = rot.euler_angles();
-        let quat = UnitQuaternion::from_rotation_matrix(&rot);
-        let mut feet = [[0.0; 4]; 2];
-        for (k, sole) in self.soles.iter().enumerate() {
-            let rs = frame_placement(model, data, q, sole.sole)?.rotation.transpose();
-            let g = &self.gamma[6 * k..6 * k + 6];
-            let f = rs * Vector3::new(g[0], g[1], g[2]);
-            let m = rs * Vector3::new(g[3], g[4], g[5]);
-            feet[k] = sole.distribute(&Vector3::new(f.z, m.x, m.y));
-        }
-        let mut joint_positions = [0.0; NJ];
-        let mut joint_velocities = [0.0; NJ];
-        joint_positions.copy_from_slice(&self.q[6..]);
-        joint_velocities.copy_from_slice(&self.v[6..]);
-        Ok(Sensors {
+        let g = &self.gamma;
+        let reading = Reading {
+            q: &self.q,
+            v: &self.v,
             t: self.t,
-            joint_positions,
-            joint_velocities,
-            imu: Imu {
-                roll_pitch_yaw: [roll, pitch, yaw],
-                quaternion: [quat.w, quat.i, quat.j, quat.k],
-                angular_velocity: [w.x, w.y, w.z],
-            },
-            feet: FootSensors { right: feet[0], left: feet[1] },
-            seat_force: self.touching.seat.then_some(self.gamma[14]),
-        })
+            imu: self.imu,
+            soles: &self.soles,
+            wrenches: [[g[0], g[1], g[2], g[3], g[4], g[5]], [g[6], g[7], g[8], g[9], g[10], g[11]]],
+            seat_force: self.touching.seat.then_some(g[14]),
+        };
+        Ok(reading.sensors(&self.model, &mut self.data)?)
     }
 
     /// The multibody's mass matrix at the current state in our coordinates,

@@ -12,8 +12,8 @@
 //! fit `f_i = Fz/4 + y_i Mx / (4 b^2) - x_i My / (4 a^2)`. Readings are ideal: they go
 //! negative when the bilateral contact pulls (a real sensor would read 0).
 
-use exo_dynamics::{FrameId, Model};
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use exo_dynamics::{frame_placement, frame_velocity, Data, DynError, FrameId, Model};
+use nalgebra::{Matrix3, Rotation3, SMatrix, UnitQuaternion, Vector3};
 
 use super::contacts::frame;
 use super::error::BuildError;
@@ -98,5 +98,54 @@ impl SoleSensors {
     pub fn distribute(&self, fz_mx_my: &Vector3<f64>) -> [f64; 4] {
         let f = self.distribution * fz_mx_my;
         [f[0], f[1], f[2], f[3]]
+    }
+}
+
+/// What both plants read the sensors from: the state, the IMU frame, the soles' sensor layouts,
+/// each foot's contact wrench `[F; M]` (world axes, at the sole centre) and the seat's force.
+pub(crate) struct Reading<'a> {
+    pub q: &'a [f64],
+    pub v: &'a [f64],
+    pub t: f64,
+    pub imu: FrameId,
+    pub soles: &'a [SoleSensors; 2],
+    pub wrenches: [[f64; 6]; 2],
+    pub seat_force: Option<f64>,
+}
+
+impl Reading<'_> {
+    /// The sensors: the encoders (`q[6..18]`, `v[6..18]`; `q` and `v` have 18 entries), the IMU's
+    /// orientation and body rate, and each foot's wrench in sole axes through its corners.
+    pub fn sensors(&self, model: &Model, data: &mut Data) -> Result<Sensors, DynError> {
+        let imu_pose = frame_placement(model, data, self.q, self.imu)?;
+        let vel = frame_velocity(model, data, self.q, self.v, self.imu)?;
+        let r = imu_pose.rotation;
+        let w = r.transpose() * Vector3::new(vel[3], vel[4], vel[5]);
+        let rot = Rotation3::from_matrix_unchecked(r);
+        let (roll, pitch, yaw) = rot.euler_angles();
+        let quat = UnitQuaternion::from_rotation_matrix(&rot);
+        let mut feet = [[0.0; 4]; 2];
+        for ((out, sole), g) in feet.iter_mut().zip(self.soles).zip(&self.wrenches) {
+            let rs = frame_placement(model, data, self.q, sole.sole)?.rotation.transpose();
+            let f = rs * Vector3::new(g[0], g[1], g[2]);
+            let m = rs * Vector3::new(g[3], g[4], g[5]);
+            *out = sole.distribute(&Vector3::new(f.z, m.x, m.y));
+        }
+        let mut joint_positions = [0.0; 12];
+        let mut joint_velocities = [0.0; 12];
+        joint_positions.copy_from_slice(&self.q[6..18]);
+        joint_velocities.copy_from_slice(&self.v[6..18]);
+        Ok(Sensors {
+            t: self.t,
+            joint_positions,
+            joint_velocities,
+            imu: Imu {
+                roll_pitch_yaw: [roll, pitch, yaw],
+                quaternion: [quat.w, quat.i, quat.j, quat.k],
+                angular_velocity: [w.x, w.y, w.z],
+            },
+            feet: FootSensors { right: feet[0], left: feet[1] },
+            seat_force: self.seat_force,
+        })
     }
 }
