@@ -8,8 +8,12 @@ limits (Table 8) and the sole geometry.
     python3 assets/generate.py [--out DIR] [--summary]
 
 DIR defaults to ``urdf/`` next to this script. The output is byte-identical
-on every run and every machine (no timestamps, no absolute paths, fixed float
-formatting). Python standard library only.
+on every run of one machine (no timestamps, no absolute paths, fixed float
+formatting). Another CPU may differ in a last printed digit (libm's cos, sin
+and pow are chosen per processor): a file that differs from the one already in
+DIR only within NUMBER_RTOL is kept as it is, and the script says so, so that a
+regeneration never forces a commit (nor a new URDF hash in the motion files).
+Python standard library only.
 
 Every number below is either from the paper (Table 1, 7, 8, Section II-A),
 from de Leva (1996) "Adjustments to Zatsiorsky-Seluyanov's segment inertia
@@ -24,6 +28,7 @@ import argparse
 import json
 import math
 import pathlib
+import re
 import sys
 
 GENERATOR = "assets/generate.py"
@@ -181,6 +186,44 @@ def axis_num(x):
 
 def vec(v, fmt=num):
     return " ".join(fmt(c) for c in v)
+
+
+# ==========================================================================
+# comparing a regenerated file with the committed one
+# ==========================================================================
+# A number of the output passes through a few libm calls (cos, sin, radians, pow), each
+# within an ulp, and then `num`'s rounding to 12 significant digits, which can move the
+# 12th digit by one where the exact value sits on a rounding boundary: at most 1e-11 of the
+# value. Anything larger is a real change. NUMBER_ATOL covers values that should be 0.
+NUMBER_RTOL = 1e-11
+NUMBER_ATOL = 1e-15
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def text_differences(old, new, rtol=NUMBER_RTOL, atol=NUMBER_ATOL):
+    """Where `new` differs from `old` beyond the tolerance: a list of (line number, old line,
+    new line). The text between numbers must match exactly; numbers within
+    |a - b| <= rtol max(|a|, |b|) + atol."""
+    old_lines, new_lines = old.splitlines(), new.splitlines()
+    out = []
+    for i in range(max(len(old_lines), len(new_lines))):
+        a = old_lines[i] if i < len(old_lines) else ""
+        b = new_lines[i] if i < len(new_lines) else ""
+        if a != b and not _same_line(a, b, rtol, atol):
+            out.append((i + 1, a, b))
+    return out
+
+
+def _same_line(a, b, rtol, atol):
+    words_a, words_b = _NUMBER.split(a), _NUMBER.split(b)
+    nums_a, nums_b = _NUMBER.findall(a), _NUMBER.findall(b)
+    if words_a != words_b or len(nums_a) != len(nums_b):
+        return False
+    for x, y in zip(nums_a, nums_b):
+        x, y = float(x), float(y)
+        if abs(x - y) > rtol * max(abs(x), abs(y)) + atol:
+            return False
+    return True
 
 
 # ==========================================================================
@@ -527,21 +570,31 @@ def standing_summary(model):
 
 
 def generate(out_dir):
+    """Writes the models and limits.json into `out_dir`; returns [(path, what)], what is
+    "wrote", "unchanged" (byte-identical) or "kept" (differs only within NUMBER_RTOL: the
+    file in `out_dir` stays), and the summary rows."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
+    files = []
     summary = []
     for stem, title, mass, height in USERS:
         model = build(stem, mass, height)
         text = write_urdf(model, f"Atalante-class exo + {title} ({mass:g} kg, {height:g} m)")
-        path = out_dir / f"{stem}.urdf"
-        path.write_bytes(text.encode("ascii"))
-        written.append(path)
+        files.append((out_dir / f"{stem}.urdf", text))
         summary.append((stem, mass, height) + standing_summary(model))
-    path = out_dir / "limits.json"
-    path.write_bytes(dump_json(limits_document()).encode("ascii"))
-    written.append(path)
-    return written, summary
+    files.append((out_dir / "limits.json", dump_json(limits_document())))
+    return [(path, _write(path, text)) for path, text in files], summary
+
+
+def _write(path, text):
+    if path.exists():
+        old = path.read_text(encoding="ascii")
+        if old == text:
+            return "unchanged"
+        if not text_differences(old, text):
+            return "kept"
+    path.write_bytes(text.encode("ascii"))
+    return "wrote"
 
 
 def main(argv=None):
@@ -559,8 +612,10 @@ def main(argv=None):
             print(f"| {stem} | {mass:g} | {height:g} | {total:.4f} | {pelvis:.4f} | "
                   f"{com[0]:.4f} | {com[1]:.4f} | {com[2]:.4f} |")
     else:
-        for path in written:
-            print(path.name)
+        for path, what in written:
+            note = (f" (differs from a fresh build only within {NUMBER_RTOL:g} relative: "
+                    "another CPU's last digits; no commit needed)") if what == "kept" else ""
+            print(f"{what} {path.name}{note}")
     return 0
 
 

@@ -5,8 +5,12 @@ motion_file.rs) can recompute them: it is no physical motion. Running this file 
 Rust test's fixture, crates/exo-control/tests/data/example_motion.mcap, with the writer:
 
     .venv/bin/python tests/python/motion_example.py
+
+unless the committed fixture already is what the writer makes, up to the last digits another
+CPU computes differently (`fixture_differences`): then it is kept, and the script says so.
 """
 
+import json
 import sys
 from pathlib import Path
 
@@ -100,6 +104,64 @@ def example_motion() -> dict:
     }
 
 
+# zeta_torso = R(q)^T zeta_world goes through libm's cos and sin and a BLAS matrix product,
+# which another CPU may round differently: a few ulps of the inputs (|values| <= 100, an ulp
+# 1.4e-14; measured 7.1e-15 between an Intel Xeon and an AMD EPYC). Every other value is
+# plain IEEE arithmetic on literals. A formula's change moves a value by >= 1e-4.
+RTOL = ATOL = 1e-12
+
+
+def fixture_differences(committed: Path, fresh: Path) -> list[str]:
+    """Where the MCAP file `fresh` differs from `committed` beyond the last digits: schemas,
+    channels, message order, times and JSON structure exactly; numbers within
+    |a - b| <= ATOL + RTOL max(|a|, |b|). Empty: the committed file is current."""
+    s_old, c_old, m_old = mf._read_records(committed)
+    s_new, c_new, m_new = mf._read_records(fresh)
+    out = []
+    schema = lambda s: (s.name, s.encoding, s.data)  # noqa: E731
+    channel = lambda c: (c.topic, c.schema_id, c.message_encoding, dict(c.metadata))  # noqa: E731
+    if {k: schema(v) for k, v in s_old.items()} != {k: schema(v) for k, v in s_new.items()}:
+        out.append("schemas")
+    if {k: channel(v) for k, v in c_old.items()} != {k: channel(v) for k, v in c_new.items()}:
+        out.append("channels")
+    if len(m_old) != len(m_new):
+        return out + [f"{len(m_old)} messages, fresh {len(m_new)}"]
+    for i, (a, b) in enumerate(zip(m_old, m_new)):
+        where = f"message {i}"
+        if (a.channel_id, a.sequence, a.log_time, a.publish_time) != (b.channel_id, b.sequence, b.log_time, b.publish_time):
+            out.append(f"{where}: header")
+        out += _json_differences(json.loads(a.data), json.loads(b.data), where)
+    return out
+
+
+def _json_differences(a, b, path) -> list[str]:
+    number = (int, float)
+    if isinstance(a, bool) or isinstance(b, bool) or not (isinstance(a, number) and isinstance(b, number)):
+        if type(a) is not type(b):
+            return [f"{path}: {a!r} != {b!r}"]
+    if isinstance(a, dict):
+        if a.keys() != b.keys():
+            return [f"{path}: keys {sorted(a)} != {sorted(b)}"]
+        return [d for k in a for d in _json_differences(a[k], b[k], f"{path}.{k}")]
+    if isinstance(a, list):
+        if len(a) != len(b):
+            return [f"{path}: {len(a)} items, fresh {len(b)}"]
+        return [d for i, (x, y) in enumerate(zip(a, b)) for d in _json_differences(x, y, f"{path}[{i}]")]
+    if isinstance(a, number) and not isinstance(a, bool):
+        return [] if abs(a - b) <= ATOL + RTOL * max(abs(a), abs(b)) else [f"{path}: {a!r} != {b!r}"]
+    return [] if a == b else [f"{path}: {a!r} != {b!r}"]
+
+
 if __name__ == "__main__":
-    mf.write_motion(FIXTURE, example_motion())
-    print(f"wrote {FIXTURE.relative_to(ROOT)} ({FIXTURE.stat().st_size} bytes)")
+    fresh = FIXTURE.with_suffix(".fresh.mcap")
+    mf.write_motion(fresh, example_motion())
+    name = FIXTURE.relative_to(ROOT)
+    if FIXTURE.exists() and fresh.read_bytes() == FIXTURE.read_bytes():
+        fresh.unlink()
+        print(f"{name} is current (byte-identical)")
+    elif FIXTURE.exists() and not fixture_differences(FIXTURE, fresh):
+        fresh.unlink()
+        print(f"{name} is current: it differs from a fresh write only in last digits (within {RTOL:g}); kept, no commit needed")
+    else:
+        fresh.replace(FIXTURE)
+        print(f"wrote {name} ({FIXTURE.stat().st_size} bytes)")

@@ -7,6 +7,7 @@ rather than copied.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import pathlib
@@ -150,14 +151,59 @@ def model(request):
 
 
 # --------------------------------------------------------------------------
-# (a) the committed files are exactly what the generator writes
+# (a) the committed files are what the generator writes
 # --------------------------------------------------------------------------
-def test_regeneration_is_byte_identical(tmp_path):
+def _generator():
+    spec = importlib.util.spec_from_file_location("generate", ASSETS / "generate.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_regeneration_matches_the_committed_files(tmp_path):
+    """Text identical, numbers within the generator's NUMBER_RTOL: libm's cos, sin and pow
+    and the 12-digit rounding may move a last digit on another CPU, nothing more."""
+    gen = _generator()
     subprocess.run([sys.executable, str(ASSETS / "generate.py"), "--out", str(tmp_path)],
                    check=True, capture_output=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == GENERATED
     for name in GENERATED:
-        assert (tmp_path / name).read_bytes() == (URDF_DIR / name).read_bytes(), name
+        fresh, committed = (tmp_path / name).read_text(), (URDF_DIR / name).read_text()
+        assert gen.text_differences(committed, fresh) == [], name
+
+
+def test_regeneration_in_place_keeps_files_within_tolerance(tmp_path):
+    """A file that differs from a fresh build only in a last digit stays as it is (no commit
+    forced, the motion files' URDF hash stays valid) and the generator says so; a real
+    change is rewritten."""
+    gen = _generator()
+    gen.generate(tmp_path)
+    nominal = tmp_path / "exo_nominal.urdf"
+    text = nominal.read_text()
+    mass = re.search(r'<mass value="([0-9.]+)"/>', text).group(1)
+    last_digit = repr(float(mass) * (1 + 5e-12))
+    assert last_digit != mass
+    nudged = text.replace(f'"{mass}"', f'"{last_digit}"', 1)
+    nominal.write_text(nudged)
+    limits = tmp_path / "limits.json"
+    limits.write_text(limits.read_text().replace('"format_version": 1', '"format_version": 2'))
+    what = {path.name: w for path, w in gen.generate(tmp_path)[0]}
+    assert what == {"exo_user1.urdf": "unchanged", "exo_user2.urdf": "unchanged",
+                    "exo_nominal.urdf": "kept", "exo_user3.urdf": "unchanged", "limits.json": "wrote"}
+    assert nominal.read_text() == nudged
+    assert '"format_version": 1' in limits.read_text()
+    out = subprocess.run([sys.executable, str(ASSETS / "generate.py"), "--out", str(tmp_path)],
+                         check=True, capture_output=True, text=True).stdout
+    assert "kept exo_nominal.urdf (differs from a fresh build only within 1e-11" in out
+
+
+def test_text_differences_are_numeric_within_tolerance_only():
+    gen = _generator()
+    assert gen.text_differences('<a x="1.5 -2"/>', '<a x="1.50000000000001 -2.0"/>') == []
+    assert gen.text_differences('<a x="0"/>', '<a x="1e-17"/>') == []
+    assert gen.text_differences('<a x="1.5"/>', '<a x="1.5000001"/>') == [(1, '<a x="1.5"/>', '<a x="1.5000001"/>')]
+    assert gen.text_differences('<a x="1.5"/>', '<b x="1.5"/>') != []
+    assert gen.text_differences("a\nb", "a") == [(2, "b", "")]
 
 
 def test_files_have_no_machine_paths():

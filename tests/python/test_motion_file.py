@@ -16,7 +16,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "trajectories"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from exo_traj import motion_file as mf  # noqa: E402
-from motion_example import FIXTURE, MODEL, example_motion  # noqa: E402
+from motion_example import FIXTURE, MODEL, example_motion, fixture_differences  # noqa: E402
 
 SIT, STAND = mf.knot_topic("sitting"), mf.knot_topic("standing")
 
@@ -90,12 +90,30 @@ def test_channels_schemas_and_log_times(good_file):
 
 def test_fixture_of_the_rust_test_is_current(tmp_path):
     """crates/exo-control/tests/data/example_motion.mcap is what the writer makes of the
-    example motion, byte for byte (if not: `.venv/bin/python tests/python/motion_example.py`)."""
-    assert_same(mf.read_motion(FIXTURE, urdf=MODEL), example_motion())
+    example motion, up to the last digits another CPU computes differently (motion_example.
+    RTOL; if not: `.venv/bin/python tests/python/motion_example.py`)."""
     fresh = tmp_path / "fresh.mcap"
     mf.write_motion(fresh, example_motion())
-    assert fresh.read_bytes() == FIXTURE.read_bytes(), "regenerate: .venv/bin/python tests/python/motion_example.py"
+    assert fixture_differences(FIXTURE, fresh) == [], "regenerate: .venv/bin/python tests/python/motion_example.py"
     assert FIXTURE.stat().st_size < 200_000
+
+
+def test_fixture_comparison_sees_a_real_change_and_not_a_last_digit(tmp_path):
+    motion = example_motion()
+    base = tmp_path / "base.mcap"
+    mf.write_motion(base, motion)
+    knots = motion["domains"][0]["knots"]
+    ulps = copy.deepcopy(motion)
+    ulps["domains"][0]["knots"]["zeta_torso"] = knots["zeta_torso"] * (1 + 4e-16)
+    changed = copy.deepcopy(motion)
+    changed["domains"][0]["knots"]["u"] = knots["u"] + 1e-4 * (np.arange(knots["u"].shape[1]) == 1)
+    for name, m in (("ulps", ulps), ("changed", changed)):
+        mf.write_motion(tmp_path / f"{name}.mcap", m)
+    assert fixture_differences(base, tmp_path / "ulps.mcap") == []
+    found = fixture_differences(base, tmp_path / "changed.mcap")
+    # The 12 torques of knot 1, all in that knot's message.
+    assert len(found) == 12 and len({d.split(".")[0] for d in found}) == 1, found
+    assert all(".u[" in d for d in found), found
 
 
 def test_knot_fields_on_the_nominal_model():
