@@ -2,8 +2,8 @@
 nominal replay against u*, the Python exceptions of bad arguments, parallel simulations in a
 thread pool, the shipped data and stubs, and examples/analyse_run.py.
 
-The CLI is `cargo run --release -p exo-sim` from the repository (or the binary named by the
-environment variable EXO_SIM_BIN).
+The CLI is the binary named by the environment variable EXO_SIM_BIN (scripts/test: the one its
+Rust build made), else `cargo run -p exo-sim` from the repository.
 """
 
 import ast
@@ -29,7 +29,7 @@ SHORT_S = 0.6
 def exo_sim_cli(args, out):
     """Runs `exo-sim stand ARGS --out OUT`; returns summary.json's content."""
     binary = os.environ.get("EXO_SIM_BIN")
-    cmd = [binary] if binary else ["cargo", "run", "--quiet", "--release", "-p", "exo-sim", "--"]
+    cmd = [binary] if binary else ["cargo", "run", "--quiet", "-p", "exo-sim", "--"]
     proc = subprocess.run([*cmd, "stand", *args, "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
     # 0: success, 3: the run failed the success rule (a short run always does).
     assert proc.returncode in (0, 3), proc.stderr
