@@ -5,11 +5,13 @@
     python -m exo_traj optimise chair-to-crouch-to-stand --out trajectories/chair_to_crouch_to_stand.mcap
     python -m exo_traj report trajectories/chair_to_stand.mcap ... --out trajectories \\
         [--notes trajectories/report_notes.md]
+    python -m exo_traj statics --user nominal [--chair-height 0.6 ...] [--cop-margin 0.02]
 
 `optimise` solves the motion's NLP (transcription.py, motions.py), designs its virtual
 constraints, solves again on their Bezier outputs (bezier_stage.py; linear outputs only, with
 `--outputs moving` the least-squares Bezier fit of the first solution is written instead) and
-writes the MCAP motion file (trajectories/README.md).
+writes the MCAP motion file (trajectories/README.md). `statics` prints the physical floor of
+the user's force at lift-off (statics.py) by chair height.
 Exit status 0 on success, 1 when IPOPT fails or the input is invalid, 2 on a usage error.
 """
 
@@ -21,7 +23,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import bezier_stage, motion_file, motions, pipeline, poses, report
+from . import bezier_stage, motion_file, motions, pipeline, poses, report, statics
 from .coordinates import ACTUATED_JOINTS
 from .transcription import ROOT, HybridProblem, Settings
 from .virtual_constraints import make_shaping
@@ -49,16 +51,25 @@ def _knots(text: str) -> tuple[int, ...]:
     return knots
 
 
-def optimise(args) -> int:
+def _settings(command: str, user: str, chair_heights) -> Settings | None:
+    """The problem settings of `user` (Table 1) at the first of `chair_heights`; None, with the
+    message on stderr, if the user is unknown or a height is outside 0.3-1.0 m."""
     users = _users()
-    if args.user not in users:
-        print(f"optimise: unknown user {args.user!r} (known: {', '.join(users)})", file=sys.stderr)
+    if user not in users:
+        print(f"{command}: unknown user {user!r} (known: {', '.join(users)})", file=sys.stderr)
+        return None
+    for h in chair_heights:
+        if not 0.3 <= h <= 1.0:
+            print(f"{command}: --chair-height {h} m is outside 0.3-1.0 m", file=sys.stderr)
+            return None
+    urdf, mass, height = users[user]
+    return Settings(urdf=urdf, user_name=user, user_mass=mass, user_height=height, chair_height=chair_heights[0])
+
+
+def optimise(args) -> int:
+    settings = _settings("optimise", args.user, [args.chair_height])
+    if settings is None:
         return 1
-    if not 0.3 <= args.chair_height <= 1.0:
-        print(f"optimise: --chair-height {args.chair_height} m is outside 0.3-1.0 m", file=sys.stderr)
-        return 1
-    urdf, mass, height = users[args.user]
-    settings = Settings(urdf=urdf, user_name=args.user, user_mass=mass, user_height=height, chair_height=args.chair_height)
     build = motions.MOTIONS[args.motion]
     spec = build(args.knots) if args.knots else build()
     if len(spec.domains) != len(args.knots or spec.domains):
@@ -118,10 +129,42 @@ def main(argv=None) -> int:
     rep.add_argument("motions", nargs="+", type=Path, help="motion MCAP files")
     rep.add_argument("--out", type=Path, required=True, help="directory of REPORT.md and plots/")
     rep.add_argument("--notes", type=Path, default=NOTES, help=f"markdown notes (default {NOTES.relative_to(ROOT)})")
+    sta = sub.add_parser("statics", help="the least user force at lift-off over every seated posture (the physical floor)")
+    sta.add_argument("--user", default="nominal", help="nominal, user1, user2 or user3 (Table 1)")
+    sta.add_argument(
+        "--chair-height", type=float, action="append", default=None, help="m (repeatable; default: the table over 0.45-0.75 m by 0.05)"
+    )
+    sta.add_argument(
+        "--cop-margin", type=float, default=0.0, help="each foot's CoP this far inside its sole, m (default 0: the physical floor)"
+    )
     args = parser.parse_args(argv)
     if args.command == "optimise":
         return optimise(args)
+    if args.command == "statics":
+        return print_statics(args)
     return write_report(args)
+
+
+TABLE_HEIGHTS = [0.45, 0.50, 0.55, 0.60, 0.65, 0.70, 0.75]
+
+
+def print_statics(args) -> int:
+    """The floor at each chair height as a Markdown table."""
+    heights = args.chair_height or TABLE_HEIGHTS
+    settings = _settings("statics", args.user, heights)
+    if settings is None:
+        return 1
+    if not 0.0 <= args.cop_margin < 0.06:
+        print(f"statics: --cop-margin {args.cop_margin} m is outside 0-0.06 m (the sole is 0.13 m wide)", file=sys.stderr)
+        return 1
+    try:
+        floors = statics.table(settings, heights, args.cop_margin)
+    except RuntimeError as err:
+        print(f"statics: {err}", file=sys.stderr)
+        return 1
+    print(f"The least user force at lift-off ({args.user}, each foot's CoP {100 * args.cop_margin:g} cm inside its sole):\n")
+    print(statics.markdown(floors))
+    return 0
 
 
 NOTES = ROOT / "trajectories" / "report_notes.md"
@@ -150,6 +193,23 @@ def read_notes(path: Path) -> dict:
     return {"notes": notes, "benchmark": bench}
 
 
+def motion_floors(motion: dict) -> dict:
+    """The physical floor of the user force at a motion's lift-off (statics.py), with each
+    foot's CoP on its sole's edge and with the CoP margin the motion keeps (report.py)."""
+    user = motion["user"]
+    settings = Settings(
+        urdf=ROOT / motion["urdf"]["file"], user_name=user["name"], user_mass=user["mass_kg"],
+        user_height=user["height_m"], chair_height=motion["chair_height_m"],
+    )
+    margin = max(0.0, round(report.foot_cop_margin(motion), 3))
+    h = motion["chair_height_m"]
+    return {
+        "physical": statics.Statics(settings).solve(h),
+        "margin": statics.Statics(settings, margin).solve(h),
+        "margin_m": margin,
+    }
+
+
 def write_report(args) -> int:
     """REPORT.md with the notes and each motion's domain-duration bounds (motions.py)."""
     try:
@@ -157,6 +217,10 @@ def write_report(args) -> int:
         extra["durations_bounds"] = {
             spec.name: {d.name: list(d.duration) for d in spec.domains} for spec in (build() for build in motions.MOTIONS.values())
         }
+        extra["floors"] = {}
+        for path in args.motions:
+            motion = motion_file.read_motion(path)
+            extra["floors"][motion["name"]] = motion_floors(motion)
         print(report.write_report(args.motions, args.out, extra))
     except (FileNotFoundError, motion_file.MotionFileError) as err:
         print(f"report: {err}", file=sys.stderr)

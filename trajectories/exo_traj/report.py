@@ -870,6 +870,9 @@ def _motion_section(key, file: Path, motion, m, plots, extra, durations_bounds) 
     rows.append(["solver", f"{s['name']}: {s['status']}", "—",
                  f"{s['iterations']} iterations, {s['solve_time_s']:.1f} s, objective {s['objective']:.6g}"])
     out += ["### Against the paper", "", _table(["quantity", "this motion", "paper", "source, notes"], rows), ""]
+    floors = ((extra or {}).get("floors") or {}).get(motion["name"])
+    if floors:
+        out += _floor_section(motion, m, floors)
 
     out += [
         "### Virtual constraints",
@@ -909,6 +912,52 @@ def _motion_section(key, file: Path, motion, m, plots, extra, durations_bounds) 
     return "\n".join(out)
 
 
+def lift_off_user_force_per_hand_n(motion: dict) -> float | None:
+    """|zeta|/2 at the last knot of the chair's domain (the chair's force is 0 there, eq. 6);
+    None if no domain ends on that guard."""
+    for d in motion["domains"]:
+        if d.get("guard") == "chair_fz_zero":
+            zeta = np.asarray(d["knots"]["zeta_world"], float)
+            return float(np.linalg.norm(zeta[:, -1]) / 2)
+    return None
+
+
+def _floor_section(motion: dict, m: dict, floors: dict) -> list[str]:
+    """The motion's user force against the physical floor at lift-off (statics.py):
+    ``floors`` {"physical": Floor, "margin": Floor} at the motion's user and chair height, with
+    each foot's CoP on its sole's edge and the motion's own CoP margin."""
+    at_lift_off = lift_off_user_force_per_hand_n(motion)
+    peak = m["max_user_force_per_hand_n"]
+    phys, own = floors["physical"], floors["margin"]
+    rows = [
+        ["user force a hand at lift-off (N)", _fmt(at_lift_off, 2), "the chair's domain's last knot (chair force 0, eq. 6)"],
+        ["peak user force a hand (N)", _fmt(peak, 2), "over all knots"],
+        ["physical floor a hand (N)", _fmt(phys.per_hand_n, 2),
+         "statics over every seated posture (Table 7 bounds, Table 8 torques, the feet's cones), each foot's CoP on its sole's edge"],
+        [f"floor with the motion's CoP margin, {100 * floors['margin_m']:.1f} cm (N)", _fmt(own.per_hand_n, 2),
+         "the same with each foot's CoP as far inside its sole as the motion keeps it"],
+    ]
+    out = ["### User force against the physical floor", "", _table(["quantity", "value", "notes"], rows), ""]
+    if at_lift_off is not None:
+        gap = own.per_hand_n - at_lift_off
+        if gap > 0.01 * max(own.per_hand_n, 1.0):
+            verdict = (f"At lift-off this motion needs {gap:.1f} N a hand less than the floor with its own CoP margin: "
+                       "it carries momentum through lift-off (the floor is for rest).")
+        else:
+            verdict = (f"At lift-off this motion is {-gap:.1f} N a hand above the floor with its own CoP margin: "
+                       "no momentum carries it through lift-off.")
+        out += [verdict + f" Its peak is {peak / own.per_hand_n:.2f} times that floor." if own.per_hand_n > 0 else verdict, ""]
+    q = own.q
+    out += [
+        f"The floor's posture (with the motion's margin): torso pitch {math.degrees(q[4]):.1f} deg, hip "
+        f"{own.joint_deg('hip_sagittal'):.1f} deg, knee {own.joint_deg('knee'):.1f} deg, ankle "
+        f"{own.joint_deg('ankle_sagittal'):.1f} deg, the CoM {100 * own.com_behind_heel_m:.1f} cm behind the heels; "
+        f"active: {', '.join(own.active_bounds) or 'none'}.",
+        "",
+    ]
+    return out
+
+
 def _read(path: Path) -> dict:
     if not path.is_file():
         raise FileNotFoundError(f"motion file not found: {path}")
@@ -934,7 +983,9 @@ def write_report(motions: list[Path], out_dir: Path, extra: dict | None = None) 
     ``extra`` (all optional, inserted verbatim): ``notes`` {motion name: markdown} (after the
     motion's tables), ``benchmark`` markdown (its own section after the introduction),
     ``durations_bounds`` {domain: [lo, hi]} or {motion: {domain: [lo, hi]}} (s; the duration
-    rows show them and the domain durations join the bound checks). Raises
+    rows show them and the domain durations join the bound checks), ``floors`` {motion name:
+    {"physical": Floor, "margin": Floor, "margin_m": m}} (statics.py; a section compares the
+    motion's user force with them). Raises
     ``FileNotFoundError`` for a missing file, ``MotionFileError`` for a malformed one."""
     paths = [Path(p) for p in motions]
     if not paths:
