@@ -84,6 +84,7 @@ SHOULDER_WIDTH_RATIO = 0.259   # bi-acromial breadth
 SOLE_LENGTH = 0.26           # assumption
 SOLE_WIDTH = 0.13            # assumption
 SOLE_AHEAD = 0.04            # assumption: sole centre ahead of the ankle
+SOLE = (SOLE_LENGTH, SOLE_WIDTH, SOLE_AHEAD)  # --sole-* options: variants for a sensitivity study
 SITTING_POINT = (-0.05, 0.0, -0.12)  # assumption, torso frame
 IMU_POINT = (-0.18, 0.0, 0.20)       # assumption, torso frame (back-frame centre)
 USER_HEEL_BEHIND_ANKLE = 0.20  # assumption: heel 0.2 foot lengths behind the ankle
@@ -295,7 +296,7 @@ def geometry(height):
     )
 
 
-def exo_links(height, side):
+def exo_links(height, side, sole):
     """Solids of the exo links of one leg (side = +1 left, -1 right)."""
     g = geometry(height)
     lt, ls, ha = g["thigh"], g["shank"], g["ankle"]
@@ -313,8 +314,8 @@ def exo_links(height, side):
         # small cross between the sagittal and Henke axes
         "ankle_link": [solid_box(1.2, (0.08, 0.10, 0.06), (0.0, 0.0, 0.0))],
         # sole plate with the force sensors + ankle upright
-        "foot": [solid_box(2.0, (SOLE_LENGTH, SOLE_WIDTH, SOLE_THICKNESS),
-                           (SOLE_AHEAD, 0.0, -ha + 0.5 * SOLE_THICKNESS), "exo_sole"),
+        "foot": [solid_box(2.0, (sole[0], sole[1], SOLE_THICKNESS),
+                           (sole[2], 0.0, -ha + 0.5 * SOLE_THICKNESS), "exo_sole"),
                  solid_box(0.5, (0.05, 0.10, ha - SOLE_THICKNESS),
                            (0.0, 0.0, -0.5 * (ha - SOLE_THICKNESS)))],
     }
@@ -349,7 +350,7 @@ def hardware_bounds(lo_deg, hi_deg):
     return round(lo, 9), round(hi, 9)
 
 
-def build(stem, mass, height):
+def build(stem, mass, height, sole=SOLE):
     g = geometry(height)
     s = height / DELEVA_STATURE
     m = Model(stem)
@@ -393,7 +394,7 @@ def build(stem, mass, height):
 
     # ---------------- legs: left, then right ----------------
     for side, tag in ((1.0, "l"), (-1.0, "r")):
-        solids = exo_links(height, side)
+        solids = exo_links(height, side, sole)
         axes = leg_axes(side)
         origins = [(0.0, side * HIP_HALF_WIDTH, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
                    (0.0, 0.0, -g["thigh"]), (0.0, 0.0, -g["shank"]), (0.0, 0.0, 0.0)]
@@ -426,13 +427,13 @@ def build(stem, mass, height):
                 m.fixed(f"user_{tag}_foot", child, (0.0, 0.0, 0.0),
                         segment("foot", frac * mass, flen, foot_com, axes_long="x"),
                         "user foot on the exo foot; origin at the ankle joint")
-                sole = (SOLE_AHEAD, 0.0, -g["ankle"])
-                m.fixed(f"{tag}_sole", child, sole,
+                centre = (sole[2], 0.0, -g["ankle"])
+                m.fixed(f"{tag}_sole", child, centre,
                         comment="frame: sole centre on the ground, axes of the foot")
-                hl, hw = 0.5 * SOLE_LENGTH, 0.5 * SOLE_WIDTH
+                hl, hw = 0.5 * sole[0], 0.5 * sole[1]
                 for corner, dx, dy in (("fl", hl, hw), ("fr", hl, -hw),
                                        ("rl", -hl, hw), ("rr", -hl, -hw)):
-                    m.fixed(f"{tag}_sole_{corner}", child, add(sole, (dx, dy, 0.0)),
+                    m.fixed(f"{tag}_sole_{corner}", child, add(centre, (dx, dy, 0.0)),
                             comment="frame: force sensor at the sole corner")
     exo = sum(ine[0] for name, ine, _, _ in m.links
               if ine is not None and not name.startswith("user_"))
@@ -504,7 +505,7 @@ def write_urdf(model, title):
     return "\n".join(out) + "\n"
 
 
-def limits_document():
+def limits_document(sole=SOLE):
     joints = {}
     for tag in ("l", "r"):
         for suffix, lo, hi, tmax, tnom in LEG_JOINTS:
@@ -530,9 +531,9 @@ def limits_document():
         "joint_order": list(joints),
         "joints": joints,
         "sole": {
-            "length_m": SOLE_LENGTH,
-            "width_m": SOLE_WIDTH,
-            "centre_ahead_of_ankle_m": SOLE_AHEAD,
+            "length_m": sole[0],
+            "width_m": sole[1],
+            "centre_ahead_of_ankle_m": sole[2],
             "source": "assumption (Atalante sole size not public)",
         },
         "units": "angles deg/rad as named, torques N m, velocity rad/s, lengths m",
@@ -569,7 +570,7 @@ def standing_summary(model):
     return total, (com[0], com[1], com[2] - ground), -ground
 
 
-def generate(out_dir):
+def generate(out_dir, sole=SOLE):
     """Writes the models and limits.json into `out_dir`; returns [(path, what)], what is
     "wrote", "unchanged" (byte-identical) or "kept" (differs only within NUMBER_RTOL: the
     file in `out_dir` stays), and the summary rows."""
@@ -578,11 +579,11 @@ def generate(out_dir):
     files = []
     summary = []
     for stem, title, mass, height in USERS:
-        model = build(stem, mass, height)
+        model = build(stem, mass, height, sole)
         text = write_urdf(model, f"Atalante-class exo + {title} ({mass:g} kg, {height:g} m)")
         files.append((out_dir / f"{stem}.urdf", text))
         summary.append((stem, mass, height) + standing_summary(model))
-    files.append((out_dir / "limits.json", dump_json(limits_document())))
+    files.append((out_dir / "limits.json", dump_json(limits_document(sole))))
     return [(path, _write(path, text)) for path, text in files], summary
 
 
@@ -603,8 +604,18 @@ def main(argv=None):
                         help="output directory (default: urdf/ next to this script)")
     parser.add_argument("--summary", action="store_true",
                         help="print total mass and standing CoM per user")
+    parser.add_argument("--sole-length", type=float, default=SOLE_LENGTH, help="m (a variant model)")
+    parser.add_argument("--sole-width", type=float, default=SOLE_WIDTH, help="m (a variant model)")
+    parser.add_argument("--sole-ahead", type=float, default=SOLE_AHEAD,
+                        help="the sole centre ahead of the ankle, m (a variant model)")
     args = parser.parse_args(argv)
-    written, summary = generate(args.out)
+    sole = (args.sole_length, args.sole_width, args.sole_ahead)
+    if sole != SOLE and pathlib.Path(args.out).resolve() == (pathlib.Path(__file__).resolve().parent / "urdf"):
+        parser.error("a variant sole (--sole-*) needs --out: assets/urdf/ holds the models of assets/README.md")
+    if not (0.1 <= sole[0] <= 0.5 and 0.05 <= sole[1] <= 0.3 and abs(sole[2]) < 0.5 * sole[0]):
+        parser.error(f"--sole-length {sole[0]}, --sole-width {sole[1]}, --sole-ahead {sole[2]}: "
+                     "outside 0.1-0.5 m, 0.05-0.3 m, or the ankle not above the sole")
+    written, summary = generate(args.out, sole)
     if args.summary:
         print("| model | user kg | user m | total kg | pelvis z (m) | CoM x | CoM y | CoM z (m) |")
         print("|---|---|---|---|---|---|---|---|")

@@ -197,6 +197,27 @@ def test_regeneration_in_place_keeps_files_within_tolerance(tmp_path):
     assert "kept exo_nominal.urdf (differs from a fresh build only within 1e-11" in out
 
 
+def test_a_variant_sole_moves_the_sole_frames_and_never_overwrites_the_models(tmp_path):
+    """`--sole-length/-width/-ahead` (the feet's sensitivity study, assets/README.md) write a
+    variant model elsewhere; into assets/urdf/ they are refused."""
+    out = tmp_path / "variant"
+    subprocess.run([sys.executable, str(ASSETS / "generate.py"), "--sole-length", "0.3", "--sole-ahead", "-0.02",
+                    "--out", str(out)], check=True, capture_output=True)
+    base, variant = Urdf(URDF_DIR / "exo_nominal.urdf"), Urdf(out / "exo_nominal.urdf")
+    sole, front_left = variant.origin_at_zero("l_sole"), variant.origin_at_zero("l_sole_fl")
+    assert sole[0] - base.origin_at_zero("l_sole")[0] == pytest.approx(-0.06)
+    assert front_left[0] - sole[0] == pytest.approx(0.15) and front_left[1] - sole[1] == pytest.approx(0.065)
+    assert variant.origin_at_zero("l_foot") == base.origin_at_zero("l_foot")  # the ankle stays
+    limits = json.loads((out / "limits.json").read_text())["sole"]
+    assert (limits["length_m"], limits["centre_ahead_of_ankle_m"]) == (0.3, -0.02)
+    refused = subprocess.run([sys.executable, str(ASSETS / "generate.py"), "--sole-ahead", "0.0"],
+                             capture_output=True, text=True)
+    assert refused.returncode == 2 and "needs --out" in refused.stderr
+    bad = subprocess.run([sys.executable, str(ASSETS / "generate.py"), "--sole-ahead", "0.2", "--out", str(out)],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "the ankle not above the sole" in bad.stderr
+
+
 def test_text_differences_are_numeric_within_tolerance_only():
     gen = _generator()
     assert gen.text_differences('<a x="1.5 -2"/>', '<a x="1.50000000000001 -2.0"/>') == []

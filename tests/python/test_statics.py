@@ -97,6 +97,15 @@ def test_statics_command_line(capsys):
     assert "--chair-height 0.2 m is outside" in capsys.readouterr().err
     assert cli.main(["statics", "--cop-margin", "0.1"]) == 1
     assert "--cop-margin 0.1 m is outside" in capsys.readouterr().err
+    assert cli.main(["statics", "--urdf", "nowhere.urdf"]) == 1
+    assert "--urdf nowhere.urdf: no such file" in capsys.readouterr().err
+
+
+def test_the_sole_is_measured_on_the_model():
+    """The sole's size comes from the URDF's corner frames (so a variant model is measured as
+    it is) and agrees with limits.json on the committed models."""
+    size = statics.sole_size(statics.Statics(Settings()).dyn)
+    assert size["length_m"] == pytest.approx(SOLE["length_m"]) and size["width_m"] == pytest.approx(SOLE["width_m"])
 
 
 def test_the_report_compares_a_motion_with_its_floor(floors):

@@ -137,6 +137,7 @@ def main(argv=None) -> int:
     sta.add_argument(
         "--cop-margin", type=float, default=0.0, help="each foot's CoP this far inside its sole, m (default 0: the physical floor)"
     )
+    sta.add_argument("--urdf", type=Path, default=None, help="another model of the user (e.g. assets/generate.py --sole-* --out DIR)")
     args = parser.parse_args(argv)
     if args.command == "optimise":
         return optimise(args)
@@ -157,12 +158,18 @@ def print_statics(args) -> int:
     if not 0.0 <= args.cop_margin < 0.06:
         print(f"statics: --cop-margin {args.cop_margin} m is outside 0-0.06 m (the sole is 0.13 m wide)", file=sys.stderr)
         return 1
+    if args.urdf is not None:
+        if not args.urdf.is_file():
+            print(f"statics: --urdf {args.urdf}: no such file", file=sys.stderr)
+            return 1
+        settings.urdf = args.urdf
     try:
         floors = statics.table(settings, heights, args.cop_margin)
     except RuntimeError as err:
         print(f"statics: {err}", file=sys.stderr)
         return 1
-    print(f"The least user force at lift-off ({args.user}, each foot's CoP {100 * args.cop_margin:g} cm inside its sole):\n")
+    model = args.urdf or settings.urdf.relative_to(ROOT)
+    print(f"The least user force at lift-off ({args.user}, {model}, each foot's CoP {100 * args.cop_margin:g} cm inside its sole):\n")
     print(statics.markdown(floors))
     return 0
 

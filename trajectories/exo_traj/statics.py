@@ -68,6 +68,17 @@ class Floor:
         return float(np.degrees(self.q[6 + ACTUATED_JOINTS.index(f"l_{name}")]))
 
 
+def sole_size(dyn: Dynamics) -> dict:
+    """The sole's length and width from the model's corner frames (`l_sole_fl`, `l_sole_rr`)
+    in the sole's axes: the URDF, not limits.json, so that a variant model (assets/generate.py
+    --sole-*) is measured as it is."""
+    q0 = np.zeros(18)
+    centre = np.asarray(dyn.frame("l_sole")[0](q0))
+    front_left, rear_right = (np.asarray(dyn.frame(f"l_sole_{c}")[0](q0))[:3, 3] for c in ("fl", "rr"))
+    diagonal = centre[:3, :3].T @ (front_left - rear_right)
+    return {"length_m": float(diagonal[0]), "width_m": float(diagonal[1])}
+
+
 class Statics:
     """The floor's NLP for one model (Settings.urdf) and chair height, built once."""
 
@@ -76,7 +87,7 @@ class Statics:
         self.cop_margin = cop_margin
         self.dyn = dyn = Dynamics(s.urdf)
         self.limits = limits = load_limits()
-        self.sole = limits["sole"]
+        self.sole = sole_size(dyn)
         self.weight = dyn.mass * GRAVITY
         self.user_weight = s.user_mass * GRAVITY
         joints = limits["joints"]
