@@ -83,8 +83,8 @@ SHOULDER_HEIGHT_RATIO = 0.818  # shoulder (acromion) height above the floor
 SHOULDER_WIDTH_RATIO = 0.259   # bi-acromial breadth
 SOLE_LENGTH = 0.26           # assumption
 SOLE_WIDTH = 0.13            # assumption
-SOLE_AHEAD = 0.04            # assumption: sole centre ahead of the ankle
-SOLE = (SOLE_LENGTH, SOLE_WIDTH, SOLE_AHEAD)  # --sole-* options: variants for a sensitivity study
+# The sole centre's place ahead of the ankle is derived, not chosen: under the nominal user's
+# standing CoM (centred_sole_ahead; assets/README.md, "The feet").
 SITTING_POINT = (-0.05, 0.0, -0.12)  # assumption, torso frame
 IMU_POINT = (-0.18, 0.0, 0.20)       # assumption, torso frame (back-frame centre)
 USER_HEEL_BEHIND_ANKLE = 0.20  # assumption: heel 0.2 foot lengths behind the ankle
@@ -350,7 +350,7 @@ def hardware_bounds(lo_deg, hi_deg):
     return round(lo, 9), round(hi, 9)
 
 
-def build(stem, mass, height, sole=SOLE):
+def build(stem, mass, height, sole):
     g = geometry(height)
     s = height / DELEVA_STATURE
     m = Model(stem)
@@ -505,7 +505,7 @@ def write_urdf(model, title):
     return "\n".join(out) + "\n"
 
 
-def limits_document(sole=SOLE):
+def limits_document(sole):
     joints = {}
     for tag in ("l", "r"):
         for suffix, lo, hi, tmax, tnom in LEG_JOINTS:
@@ -534,7 +534,8 @@ def limits_document(sole=SOLE):
             "length_m": sole[0],
             "width_m": sole[1],
             "centre_ahead_of_ankle_m": sole[2],
-            "source": "assumption (Atalante sole size not public)",
+            "source": "length, width: assumption (Atalante sole size not public); centre: under the "
+                      "nominal user's standing CoM (assets/README.md)",
         },
         "units": "angles deg/rad as named, torques N m, velocity rad/s, lengths m",
     }
@@ -570,10 +571,28 @@ def standing_summary(model):
     return total, (com[0], com[1], com[2] - ground), -ground
 
 
-def generate(out_dir, sole=SOLE):
-    """Writes the models and limits.json into `out_dir`; returns [(path, what)], what is
-    "wrote", "unchanged" (byte-identical) or "kept" (differs only within NUMBER_RTOL: the
-    file in `out_dir` stays), and the summary rows."""
+def centred_sole_ahead(length, width):
+    """The sole centre's offset ahead of the ankle that puts it under the nominal user's
+    standing CoM (q = 0: legs vertical, the ankles below the hips), to the millimetre. The
+    sole plate's own mass moves with it, so the offset is iterated to its fixed point (each
+    step shrinks the change by the plate's share of the mass, 4 kg / 147.4 kg)."""
+    stem, _, mass, height = next(u for u in USERS if u[0] == "exo_nominal")
+    ahead = 0.0
+    for _ in range(6):
+        _, com, _ = standing_summary(build(stem, mass, height, (length, width, ahead)))
+        ahead = com[0]
+    return round(ahead, 3)
+
+
+SOLE = (SOLE_LENGTH, SOLE_WIDTH, centred_sole_ahead(SOLE_LENGTH, SOLE_WIDTH))
+
+
+def generate(out_dir, sole=None):
+    """Writes the models and limits.json into `out_dir` (with `sole` = (length, width, centre
+    ahead of the ankle), default SOLE); returns [(path, what)], what is "wrote", "unchanged"
+    (byte-identical) or "kept" (differs only within NUMBER_RTOL: the file in `out_dir` stays),
+    and the summary rows."""
+    sole = sole or SOLE
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     files = []
@@ -606,7 +625,7 @@ def main(argv=None):
                         help="print total mass and standing CoM per user")
     parser.add_argument("--sole-length", type=float, default=SOLE_LENGTH, help="m (a variant model)")
     parser.add_argument("--sole-width", type=float, default=SOLE_WIDTH, help="m (a variant model)")
-    parser.add_argument("--sole-ahead", type=float, default=SOLE_AHEAD,
+    parser.add_argument("--sole-ahead", type=float, default=SOLE[2],
                         help="the sole centre ahead of the ankle, m (a variant model)")
     args = parser.parse_args(argv)
     sole = (args.sole_length, args.sole_width, args.sole_ahead)

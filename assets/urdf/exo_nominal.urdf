@@ -288,12 +288,12 @@
   </joint>
   <link name="l_foot">
     <inertial>
-      <origin xyz="0.032 0.0 -0.072723" rpy="0 0 0"/>
+      <origin xyz="-0.0224 0.0 -0.072723" rpy="0 0 0"/>
       <mass value="2.5"/>
-      <inertia ixx="0.00452304846083" ixy="0.0" ixz="0.00077976" iyy="0.0133005484608" iyz="0.0" izz="0.0152441666667"/>
+      <inertia ixx="0.00452304846083" ixy="0.0" ixz="-0.000545832" iyy="0.0129741484608" iyz="0.0" izz="0.0149177666667"/>
     </inertial>
     <visual>
-      <origin xyz="0.04 0.0 -0.08247" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.028 0.0 -0.08247" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.26 0.13 0.03"/></geometry>
       <material name="exo_sole"/>
     </visual>
@@ -319,35 +319,35 @@
   <joint name="l_sole_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole"/>
-    <origin xyz="0.04 0.0 -0.09747" rpy="0 0 0"/>
+    <origin xyz="-0.028 0.0 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: sole centre on the ground, axes of the foot -->
   <link name="l_sole"/>
   <joint name="l_sole_fl_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_fl"/>
-    <origin xyz="0.17 0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="0.102 0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_fl"/>
   <joint name="l_sole_fr_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_fr"/>
-    <origin xyz="0.17 -0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="0.102 -0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_fr"/>
   <joint name="l_sole_rl_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_rl"/>
-    <origin xyz="-0.09 0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="-0.158 0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_rl"/>
   <joint name="l_sole_rr_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_rr"/>
-    <origin xyz="-0.09 -0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="-0.158 -0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_rr"/>
@@ -491,12 +491,12 @@
   </joint>
   <link name="r_foot">
     <inertial>
-      <origin xyz="0.032 0.0 -0.072723" rpy="0 0 0"/>
+      <origin xyz="-0.0224 0.0 -0.072723" rpy="0 0 0"/>
       <mass value="2.5"/>
-      <inertia ixx="0.00452304846083" ixy="0.0" ixz="0.00077976" iyy="0.0133005484608" iyz="0.0" izz="0.0152441666667"/>
+      <inertia ixx="0.00452304846083" ixy="0.0" ixz="-0.000545832" iyy="0.0129741484608" iyz="0.0" izz="0.0149177666667"/>
     </inertial>
     <visual>
-      <origin xyz="0.04 0.0 -0.08247" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.028 0.0 -0.08247" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.26 0.13 0.03"/></geometry>
       <material name="exo_sole"/>
     </visual>
@@ -522,35 +522,35 @@
   <joint name="r_sole_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole"/>
-    <origin xyz="0.04 0.0 -0.09747" rpy="0 0 0"/>
+    <origin xyz="-0.028 0.0 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: sole centre on the ground, axes of the foot -->
   <link name="r_sole"/>
   <joint name="r_sole_fl_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_fl"/>
-    <origin xyz="0.17 0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="0.102 0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_fl"/>
   <joint name="r_sole_fr_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_fr"/>
-    <origin xyz="0.17 -0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="0.102 -0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_fr"/>
   <joint name="r_sole_rl_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_rl"/>
-    <origin xyz="-0.09 0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="-0.158 0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_rl"/>
   <joint name="r_sole_rr_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_rr"/>
-    <origin xyz="-0.09 -0.065 -0.09747" rpy="0 0 0"/>
+    <origin xyz="-0.158 -0.065 -0.09747" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_rr"/>

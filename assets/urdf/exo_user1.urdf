@@ -288,12 +288,12 @@
   </joint>
   <link name="l_foot">
     <inertial>
-      <origin xyz="0.032 0.0 -0.068862" rpy="0 0 0"/>
+      <origin xyz="-0.0224 0.0 -0.068862" rpy="0 0 0"/>
       <mass value="2.5"/>
-      <inertia ixx="0.00441790592333" ixy="0.0" ixz="0.00074544" iyy="0.0131954059233" iyz="0.0" izz="0.0152441666667"/>
+      <inertia ixx="0.00441790592333" ixy="0.0" ixz="-0.000521808" iyy="0.0128690059233" iyz="0.0" izz="0.0149177666667"/>
     </inertial>
     <visual>
-      <origin xyz="0.04 0.0 -0.07818" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.028 0.0 -0.07818" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.26 0.13 0.03"/></geometry>
       <material name="exo_sole"/>
     </visual>
@@ -319,35 +319,35 @@
   <joint name="l_sole_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole"/>
-    <origin xyz="0.04 0.0 -0.09318" rpy="0 0 0"/>
+    <origin xyz="-0.028 0.0 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: sole centre on the ground, axes of the foot -->
   <link name="l_sole"/>
   <joint name="l_sole_fl_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_fl"/>
-    <origin xyz="0.17 0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="0.102 0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_fl"/>
   <joint name="l_sole_fr_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_fr"/>
-    <origin xyz="0.17 -0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="0.102 -0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_fr"/>
   <joint name="l_sole_rl_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_rl"/>
-    <origin xyz="-0.09 0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="-0.158 0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_rl"/>
   <joint name="l_sole_rr_joint" type="fixed">
     <parent link="l_foot"/>
     <child link="l_sole_rr"/>
-    <origin xyz="-0.09 -0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="-0.158 -0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="l_sole_rr"/>
@@ -491,12 +491,12 @@
   </joint>
   <link name="r_foot">
     <inertial>
-      <origin xyz="0.032 0.0 -0.068862" rpy="0 0 0"/>
+      <origin xyz="-0.0224 0.0 -0.068862" rpy="0 0 0"/>
       <mass value="2.5"/>
-      <inertia ixx="0.00441790592333" ixy="0.0" ixz="0.00074544" iyy="0.0131954059233" iyz="0.0" izz="0.0152441666667"/>
+      <inertia ixx="0.00441790592333" ixy="0.0" ixz="-0.000521808" iyy="0.0128690059233" iyz="0.0" izz="0.0149177666667"/>
     </inertial>
     <visual>
-      <origin xyz="0.04 0.0 -0.07818" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.028 0.0 -0.07818" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.26 0.13 0.03"/></geometry>
       <material name="exo_sole"/>
     </visual>
@@ -522,35 +522,35 @@
   <joint name="r_sole_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole"/>
-    <origin xyz="0.04 0.0 -0.09318" rpy="0 0 0"/>
+    <origin xyz="-0.028 0.0 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: sole centre on the ground, axes of the foot -->
   <link name="r_sole"/>
   <joint name="r_sole_fl_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_fl"/>
-    <origin xyz="0.17 0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="0.102 0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_fl"/>
   <joint name="r_sole_fr_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_fr"/>
-    <origin xyz="0.17 -0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="0.102 -0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_fr"/>
   <joint name="r_sole_rl_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_rl"/>
-    <origin xyz="-0.09 0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="-0.158 0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_rl"/>
   <joint name="r_sole_rr_joint" type="fixed">
     <parent link="r_foot"/>
     <child link="r_sole_rr"/>
-    <origin xyz="-0.09 -0.065 -0.09318" rpy="0 0 0"/>
+    <origin xyz="-0.158 -0.065 -0.09318" rpy="0 0 0"/>
   </joint>
   <!-- frame: force sensor at the sole corner -->
   <link name="r_sole_rr"/>

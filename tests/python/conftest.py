@@ -19,8 +19,11 @@ from pathlib import Path  # noqa: E402
 import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-# Coarse grids: each motion solves in CI time (about 10-20 s here).
-COARSE_KNOTS = {"chair-to-stand": (6, 14), "chair-to-crouch-to-stand": (6, 8, 14)}
+# Coarse grids: each motion solves in CI time (about 10-20 s here). The crouch's standing
+# domains need 12 and 22 knots for the trapezoidal rule's O(h^2) contact drift to stay within
+# test_transcription's bounds on the soles centred under the standing CoM (6, 8, 14 knots:
+# 8.2 mm and 2.7e-3 m/s; 6, 12, 22: 4.7 mm and 1.5e-3 m/s).
+COARSE_KNOTS = {"chair-to-stand": (6, 14), "chair-to-crouch-to-stand": (6, 12, 22)}
 
 
 @pytest.fixture(scope="session")

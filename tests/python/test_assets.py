@@ -205,7 +205,8 @@ def test_a_variant_sole_moves_the_sole_frames_and_never_overwrites_the_models(tm
                     "--out", str(out)], check=True, capture_output=True)
     base, variant = Urdf(URDF_DIR / "exo_nominal.urdf"), Urdf(out / "exo_nominal.urdf")
     sole, front_left = variant.origin_at_zero("l_sole"), variant.origin_at_zero("l_sole_fl")
-    assert sole[0] - base.origin_at_zero("l_sole")[0] == pytest.approx(-0.06)
+    base_ahead = json.loads((URDF_DIR / "limits.json").read_text())["sole"]["centre_ahead_of_ankle_m"]
+    assert sole[0] - base.origin_at_zero("l_sole")[0] == pytest.approx(-0.02 - base_ahead)
     assert front_left[0] - sole[0] == pytest.approx(0.15) and front_left[1] - sole[1] == pytest.approx(0.065)
     assert variant.origin_at_zero("l_foot") == base.origin_at_zero("l_foot")  # the ankle stays
     limits = json.loads((out / "limits.json").read_text())["sole"]

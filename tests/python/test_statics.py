@@ -78,13 +78,19 @@ def test_no_seated_start_finds_less(floors):
 
 
 def test_the_floor_falls_with_the_chair_and_rises_with_the_margin(floors):
+    """Non-increasing with the chair height and zero once the CoM can come over the soles
+    (IPOPT's minimum of |zeta|^2 at tol 1e-10: a few mN); where it is above zero the CoP sits on
+    its limit behind the CoM's ground point, so a CoP margin adds to it."""
+    zero = 0.01  # N
     for margin in (0.0, 0.02):
         f = [floors[margin][h].user_force_n for h in (0.55, 0.60, 0.70)]
-        assert f[0] > f[1] > f[2] >= 0.0
+        assert all(a > b or b < zero for a, b in zip(f, f[1:])), (margin, f)
+        assert f[0] > 1.0, (margin, f)  # the lowest chair needs the arms on these models
     for h in (0.55, 0.60, 0.70):
-        assert floors[0.02][h].user_force_n > floors[0.0][h].user_force_n
-    # Without the user's help the CoM would have to be over the soles: at 0.60 m it is not.
-    assert floors[0.0][0.60].com_behind_heel_m > 0.0
+        phys, own = floors[0.0][h], floors[0.02][h]
+        assert own.user_force_n > phys.user_force_n or own.user_force_n < zero
+        if phys.user_force_n > zero:  # the CoM behind the heels' edge: the arms hold it
+            assert phys.com_behind_heel_m > 0.0
 
 
 def test_statics_command_line(capsys):

@@ -77,9 +77,9 @@ def test_contacts_hold(coarse_solutions, name):
                     acc = acc[:3]
                 assert np.max(np.abs(acc)) < 1e-6, (spec.name, k, f, acc)
             for f, h0 in sole0.items():
-                # Positions drift by the trapezoidal rule's O(h^2) error: measured 5.2 mm on
-                # these coarse grids (h up to about 0.24 s; 3.4 mm before the feet's CoP bound, whose
-                # heel-riding standing shift accelerates harder), 1.7 mm on the committed ones.
+                # Positions drift by the trapezoidal rule's O(h^2) error: measured 4.7 mm on
+                # these coarse grids (conftest.COARSE_KNOTS; 5.2 mm on the earlier models' 9 cm
+                # heels with the crouch on 6, 8, 14 knots, 3.4 mm before the feet's CoP bound).
                 assert np.max(np.abs(m.frame_placement(q, f) - h0)) < 6e-3, (spec.name, k, f)
 
 
@@ -143,8 +143,8 @@ def test_boundary_conditions_and_guards(coarse_solutions, name):
     assert np.radians(60) - SLACK <= first["q"][9, 0] <= np.radians(110) + SLACK
     assert first["gamma"][14, 0] >= 0.8 * weight * (1 - 1e-7)
     # At rest at the end: exactly in the free coordinates; the contacts give the others to the
-    # trapezoidal rule's accuracy (measured: 8.6e-4 m/s on these coarse grids, 3.4e-4 on the
-    # committed chair-to-crouch-to-stand).
+    # trapezoidal rule's accuracy (measured: 1.5e-3 m/s on these coarse grids; the committed
+    # motions' Bezier stage rests exactly).
     free = [4, 8, 9, 14, 15]
     assert np.all(np.abs(last["v"][free, -1]) < 1e-9) and np.all(np.abs(last["a"][free, -1]) < 1e-9)
     assert np.all(np.abs(last["v"][:, -1]) < 2e-3) and np.all(np.abs(last["a"][:, -1]) < 1e-6)

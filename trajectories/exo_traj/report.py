@@ -951,7 +951,8 @@ def _floor_section(motion: dict, m: dict, floors: dict) -> list[str]:
     out += [
         f"The floor's posture (with the motion's margin): torso pitch {math.degrees(q[4]):.1f} deg, hip "
         f"{own.joint_deg('hip_sagittal'):.1f} deg, knee {own.joint_deg('knee'):.1f} deg, ankle "
-        f"{own.joint_deg('ankle_sagittal'):.1f} deg, the CoM {100 * own.com_behind_heel_m:.1f} cm behind the heels; "
+        f"{own.joint_deg('ankle_sagittal'):.1f} deg, the CoM {100 * abs(own.com_behind_heel_m):.1f} cm "
+        f"{'behind' if own.com_behind_heel_m >= 0 else 'ahead of'} the heels' edge; "
         f"active: {', '.join(own.active_bounds) or 'none'}.",
         "",
     ]

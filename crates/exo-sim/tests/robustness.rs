@@ -67,9 +67,9 @@ fn conclusions_that_hold_on_our_model() {
     let c = conclusions(study());
     let verdict = |key: &str| c.iter().find(|c| c.key == key).map(|c| (c.verdict, c.evidence.clone())).expect(key);
     // Table 4: with feet that cannot pull (the motions' and the QP's CoP bounds), neither motion
-    // stands up without the user's force: the motions need 68-84 N a hand just after lift-off
-    // (trajectories/REPORT.md), and without it the QP finds no torques that keep the feet's
-    // CoPs in their soles.
+    // stands up without the user's force: the motions expect 20-25 N a hand just after lift-off
+    // and the physical floor with the CoP margins is 9.5 N a hand at 0.60 m
+    // (trajectories/REPORT.md); without it both fall in stand 2.
     let (v, e) = verdict("zero_user_force");
     assert_eq!(v, Verdict::NotReproduced, "{e}");
     // Section VI-C: SP's equilibrium is exponentially stable for both motions.
