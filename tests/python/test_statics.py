@@ -103,6 +103,8 @@ def test_statics_command_line(capsys):
     assert "--chair-height 0.2 m is outside" in capsys.readouterr().err
     assert cli.main(["statics", "--cop-margin", "0.1"]) == 1
     assert "--cop-margin 0.1 m is outside" in capsys.readouterr().err
+    assert cli.main(["statics", "--joint-margin", "9"]) == 1
+    assert "--joint-margin 9.0 deg is outside" in capsys.readouterr().err
     assert cli.main(["statics", "--urdf", "nowhere.urdf"]) == 1
     assert "--urdf nowhere.urdf: no such file" in capsys.readouterr().err
 
@@ -135,3 +137,13 @@ def test_the_report_compares_a_motion_with_its_floor(floors):
         assert f"| user force a hand at lift-off (N) | {at_lift_off:.2f} |" in text
         assert f"5.0 N a hand {word}" in text, text
         assert ("carries momentum" in text) == (word == "less than the floor")
+
+
+def test_a_joint_margin_raises_the_floor_and_moves_its_active_bounds(floors):
+    """The floor with the joints a degree inside Table 7 (the margins a motion may keep): above
+    the floor without it where the floor rides the bounds, with the active bounds 1 deg in."""
+    base = floors[0.02][0.55]
+    one = statics.Statics(Settings(), 0.02, np.radians(1.0)).solve(0.55)
+    assert one.user_force_n > base.user_force_n + 1.0
+    assert "ankle_sagittal >= -9.3 deg" in one.active_bounds, one.active_bounds
+    assert one.joint_deg("ankle_sagittal") == pytest.approx(-9.3, abs=1e-6)

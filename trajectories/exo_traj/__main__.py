@@ -5,7 +5,7 @@
     python -m exo_traj optimise chair-to-crouch-to-stand --out trajectories/chair_to_crouch_to_stand.mcap
     python -m exo_traj report trajectories/chair_to_stand.mcap ... --out trajectories \\
         [--notes trajectories/report_notes.md]
-    python -m exo_traj statics --user nominal [--chair-height 0.6 ...] [--cop-margin 0.02]
+    python -m exo_traj statics --user nominal [--chair-height 0.6 ...] [--cop-margin 0.02] [--joint-margin 1]
 
 `optimise` solves the motion's NLP (transcription.py, motions.py), designs its virtual
 constraints, solves again on their Bezier outputs (bezier_stage.py; linear outputs only, with
@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import math
 import sys
 import time
 from pathlib import Path
@@ -137,6 +138,9 @@ def main(argv=None) -> int:
     sta.add_argument(
         "--cop-margin", type=float, default=0.0, help="each foot's CoP this far inside its sole, m (default 0: the physical floor)"
     )
+    sta.add_argument(
+        "--joint-margin", type=float, default=0.0, help="the joints this far inside Table 7's bounds, deg (default 0: the physical floor)"
+    )
     sta.add_argument("--urdf", type=Path, default=None, help="another model of the user (e.g. assets/generate.py --sole-* --out DIR)")
     args = parser.parse_args(argv)
     if args.command == "optimise":
@@ -158,18 +162,24 @@ def print_statics(args) -> int:
     if not 0.0 <= args.cop_margin < 0.06:
         print(f"statics: --cop-margin {args.cop_margin} m is outside 0-0.06 m (the sole is 0.13 m wide)", file=sys.stderr)
         return 1
+    if not 0.0 <= args.joint_margin <= 5.0:
+        print(f"statics: --joint-margin {args.joint_margin} deg is outside 0-5 deg", file=sys.stderr)
+        return 1
     if args.urdf is not None:
         if not args.urdf.is_file():
             print(f"statics: --urdf {args.urdf}: no such file", file=sys.stderr)
             return 1
         settings.urdf = args.urdf
     try:
-        floors = statics.table(settings, heights, args.cop_margin)
+        floors = statics.table(settings, heights, args.cop_margin, math.radians(args.joint_margin))
     except RuntimeError as err:
         print(f"statics: {err}", file=sys.stderr)
         return 1
     model = args.urdf or settings.urdf.relative_to(ROOT)
-    print(f"The least user force at lift-off ({args.user}, {model}, each foot's CoP {100 * args.cop_margin:g} cm inside its sole):\n")
+    print(
+        f"The least user force at lift-off ({args.user}, {model}, each foot's CoP {100 * args.cop_margin:g} cm inside its sole, "
+        f"the joints {args.joint_margin:g} deg inside Table 7):\n"
+    )
     print(statics.markdown(floors))
     return 0
 

@@ -82,9 +82,13 @@ def sole_size(dyn: Dynamics) -> dict:
 class Statics:
     """The floor's NLP for one model (Settings.urdf) and chair height, built once."""
 
-    def __init__(self, settings: Settings | None = None, cop_margin: float = 0.0):
+    def __init__(self, settings: Settings | None = None, cop_margin: float = 0.0, joint_margin: float = 0.0):
+        """`cop_margin` (m) keeps each foot's CoP inside its sole, `joint_margin` (rad) the
+        joints inside Table 7's bounds: the floor with the margins a motion keeps (0: the
+        physical floor)."""
         self.s = s = settings or Settings()
         self.cop_margin = cop_margin
+        self.joint_margin = joint_margin
         self.dyn = dyn = Dynamics(s.urdf)
         self.limits = limits = load_limits()
         self.sole = sole_size(dyn)
@@ -114,7 +118,8 @@ class Statics:
         o.subject_to(seat[2] == self.chair_height)
         o.subject_to(seat[0] <= self.heel_x - s.chair_gap)
         for k, jn in enumerate(ACTUATED_JOINTS[:6]):  # Tables 7 and 8
-            o.subject_to(o.bounded(joints[jn]["opt_lower_rad"], q[6 + k], joints[jn]["opt_upper_rad"]))
+            lo, hi = joints[jn]["opt_lower_rad"] + joint_margin, joints[jn]["opt_upper_rad"] - joint_margin
+            o.subject_to(o.bounded(lo, q[6 + k], hi))
             o.subject_to(o.bounded(-1, self.ul[k], 1))
         fx, fy, fz, mx, my, mz = (self.gr[k] for k in range(6))  # the left foot (units of weight)
         cone = s.mu_feet / np.sqrt(2)
@@ -170,10 +175,11 @@ class Statics:
         active = []
         for k, jn in enumerate(ACTUATED_JOINTS[:6]):
             name = jn.removeprefix("l_")
-            if abs(q[6 + k] - joints[jn]["opt_lower_rad"]) < 1e-4:
-                active.append(f"{name} >= {joints[jn]['opt_lower_deg']:g} deg")
-            if abs(q[6 + k] - joints[jn]["opt_upper_rad"]) < 1e-4:
-                active.append(f"{name} <= {joints[jn]['opt_upper_deg']:g} deg")
+            m = self.joint_margin
+            if abs(q[6 + k] - joints[jn]["opt_lower_rad"] - m) < 1e-4:
+                active.append(f"{name} >= {joints[jn]['opt_lower_deg'] + np.degrees(m):g} deg")
+            if abs(q[6 + k] - joints[jn]["opt_upper_rad"] + m) < 1e-4:
+                active.append(f"{name} <= {joints[jn]['opt_upper_deg'] - np.degrees(m):g} deg")
             if abs(abs(ul[k]) - 1) < 1e-4:
                 active.append(f"{name} torque {self.u_scale[k]:g} N m")
         return Floor(
@@ -190,9 +196,9 @@ class Statics:
         )
 
 
-def table(settings: Settings, heights, cop_margin: float = 0.0) -> list[Floor]:
+def table(settings: Settings, heights, cop_margin: float = 0.0, joint_margin: float = 0.0) -> list[Floor]:
     """The floor at each chair height, one NLP built once."""
-    statics = Statics(settings, cop_margin)
+    statics = Statics(settings, cop_margin, joint_margin)
     return [statics.solve(h) for h in heights]
 
 
