@@ -234,10 +234,7 @@ def write_report(args) -> int:
         extra["durations_bounds"] = {
             spec.name: {d.name: list(d.duration) for d in spec.domains} for spec in (build() for build in motions.MOTIONS.values())
         }
-        extra["floors"] = {}
-        for path in args.motions:
-            motion = motion_file.read_motion(path)
-            extra["floors"][motion["name"]] = motion_floors(motion)
+        extra["floors"] = motion_floors
         print(report.write_report(args.motions, args.out, extra))
     except (FileNotFoundError, motion_file.MotionFileError) as err:
         print(f"report: {err}", file=sys.stderr)

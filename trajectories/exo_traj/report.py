@@ -870,9 +870,9 @@ def _motion_section(key, file: Path, motion, m, plots, extra, durations_bounds) 
     rows.append(["solver", f"{s['name']}: {s['status']}", "—",
                  f"{s['iterations']} iterations, {s['solve_time_s']:.1f} s, objective {s['objective']:.6g}"])
     out += ["### Against the paper", "", _table(["quantity", "this motion", "paper", "source, notes"], rows), ""]
-    floors = ((extra or {}).get("floors") or {}).get(motion["name"])
+    floors = (extra or {}).get("floors")
     if floors:
-        out += _floor_section(motion, m, floors)
+        out += _floor_section(motion, m, floors(motion))
 
     out += [
         "### Virtual constraints",
@@ -984,9 +984,9 @@ def write_report(motions: list[Path], out_dir: Path, extra: dict | None = None) 
     ``extra`` (all optional, inserted verbatim): ``notes`` {motion name: markdown} (after the
     motion's tables), ``benchmark`` markdown (its own section after the introduction),
     ``durations_bounds`` {domain: [lo, hi]} or {motion: {domain: [lo, hi]}} (s; the duration
-    rows show them and the domain durations join the bound checks), ``floors`` {motion name:
-    {"physical": Floor, "margin": Floor, "margin_m": m}} (statics.py; a section compares the
-    motion's user force with them). Raises
+    rows show them and the domain durations join the bound checks), ``floors`` a function of
+    a motion (the ``read_motion`` dict) giving {"physical": Floor, "margin": Floor,
+    "margin_m": m} (statics.py; a section compares the motion's user force with them). Raises
     ``FileNotFoundError`` for a missing file, ``MotionFileError`` for a malformed one."""
     paths = [Path(p) for p in motions]
     if not paths:
