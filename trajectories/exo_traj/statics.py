@@ -53,8 +53,6 @@ class Floor:
     world axes)."""
     com_behind_heel_m: float
     """How far the whole-body CoM is behind the heels' edge (negative: ahead of it), m."""
-    foot_cop_behind_centre_m: float
-    """Each foot's centre of pressure behind its sole centre, m."""
     active_bounds: list[str]
     """The Table 7 / Table 8 bounds within 1e-4 of the optimum (rad, or of the torque)."""
     status: str
@@ -80,14 +78,14 @@ def sole_size(dyn: Dynamics) -> dict:
 
 
 class Statics:
-    """The floor's NLP for one model (Settings.urdf) and chair height, built once."""
+    """The floor's NLP for one model (Settings.urdf), built once; the chair height is its
+    parameter."""
 
     def __init__(self, settings: Settings | None = None, cop_margin: float = 0.0, joint_margin: float = 0.0):
         """`cop_margin` (m) keeps each foot's CoP inside its sole, `joint_margin` (rad) the
         joints inside Table 7's bounds: the floor with the margins a motion keeps (0: the
         physical floor)."""
         self.s = s = settings or Settings()
-        self.cop_margin = cop_margin
         self.joint_margin = joint_margin
         self.dyn = dyn = Dynamics(s.urdf)
         self.limits = limits = load_limits()
@@ -168,7 +166,6 @@ class Statics:
     def _floor(self, chair_height, sol) -> Floor:
         q = np.asarray(sol.value(self.q)).ravel()
         zeta = np.asarray(sol.value(self.zeta)).ravel()
-        gr = np.asarray(sol.value(self.gr)).ravel()
         ul = np.asarray(sol.value(self.ul)).ravel()
         com = np.asarray(self.dyn.com(q)).ravel()
         joints = self.limits["joints"]
@@ -190,7 +187,6 @@ class Statics:
             torques_nm=np.asarray(sol.value(self.u)).ravel(),
             feet_wrench=np.asarray(sol.value(self.gamma)).ravel(),
             com_behind_heel_m=float(self.heel_x - com[0]),
-            foot_cop_behind_centre_m=float(gr[4] / gr[2]) if gr[2] > 0 else float("nan"),
             active_bounds=active,
             status=str(sol.stats()["return_status"]),
         )
