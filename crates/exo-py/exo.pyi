@@ -327,6 +327,7 @@ def simulate(
     torque_deficiency: Optional[str] = None,
     duration: Optional[float] = None,
     *,
+    controller_user: Optional[str] = None,
     motion_file: Optional[_PathLike] = None,
     root: Optional[_PathLike] = None,
     controller_settings: Optional[Dict[str, Any]] = None,
@@ -335,7 +336,10 @@ def simulate(
 ) -> SimulationResult:
     """One closed-loop sit-to-stand run, as ``exo-sim stand`` with the same option strings
     (``faults``: ``encoders``, ``imu_noise``, ``imu_bias``, ``latency``, ``foot_fault``,
-    ``torque_ripple``, ``seed``; ``plant``: ``"ideal"`` or ``"rapier"``). The GIL is released while it runs."""
+    ``torque_ripple``, ``seed``; ``plant``: ``"ideal"`` or ``"rapier"``). By default the
+    controller is fitted to ``user`` and takes its motion from the motion library at the chair
+    height it estimates (``summary["plan"]``); ``controller_user="nominal"`` is Table 2's
+    mismatch case, ``motion_file`` pins one motion. The GIL is released while it runs."""
 
 def robustness(
     motions: Optional[List[str]] = None,

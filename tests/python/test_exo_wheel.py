@@ -91,11 +91,32 @@ def test_time_series_are_the_run(tmp_path):
 
 def test_root_and_motion_file_override_the_shipped_data():
     base = exo.simulate(duration=0.05).summary
+    # The committed nominal motion is the library's nominal 0.60 m cell: pinned, the same run.
     repo = exo.simulate(duration=0.05, root=ROOT, motion_file=ROOT / "trajectories" / "chair_to_stand.mcap")
-    assert repo.summary == base
+    assert repo.summary["plan"] is None and base["plan"]["cells"][0]["file"].endswith("nominal_600mm.mcap")
+    assert {**repo.summary, "plan": base["plan"]} == base
     assert repo.plant_urdf.startswith(str(ROOT))
-    urdf = exo.simulate(duration=0.05, user=ROOT / "assets" / "urdf" / "exo_nominal.urdf").summary
+    urdf = exo.simulate(duration=0.05, user=ROOT / "assets" / "urdf" / "exo_nominal.urdf", controller_user="nominal").summary
     assert {**urdf, "user": "nominal"} == base
+
+
+def test_the_library_serves_the_chair_the_controller_estimates():
+    mid = exo.simulate(chair_height=0.625, duration=0.05).summary["plan"]
+    assert [c["chair_height_m"] for c in mid["cells"]] == [0.6, 0.65]
+    assert abs(mid["chair_height_estimate_error_m"]) < 1e-9
+    mismatch = exo.simulate(user="user1", controller_user="nominal", duration=0.05).summary["plan"]
+    assert mismatch["controller_user"] == "nominal" and mismatch["seat_cells"][0]["file"].endswith("user1_600mm.mcap")
+    assert exo.simulate(user="user1", duration=0.05).summary["plan"]["controller_user"] == "user1"
+    with pytest.raises(exo.SimulationError, match="outside the library"):
+        exo.simulate(chair_height=0.9, duration=0.05)
+    with pytest.raises(ValueError, match="controller-user"):
+        exo.simulate(controller_user="user9", duration=0.05)
+    with pytest.raises(exo.SimulationError, match="controller-user or --motion-file"):
+        exo.simulate(user=ROOT / "assets" / "urdf" / "exo_nominal.urdf", duration=0.05)
+    data = Path(exo.data_root())
+    index = json.loads((data / "trajectories/library/index.json").read_text())
+    solved = [c for c in index["cells"] if c["status"] == "solved"]
+    assert all((data / "trajectories/library" / c["file"]).read_bytes() == (ROOT / "trajectories/library" / c["file"]).read_bytes() for c in solved)
 
 
 def sensors(k, wrench, sitting):

@@ -6,12 +6,14 @@
     python -m exo_traj report trajectories/chair_to_stand.mcap ... --out trajectories \\
         [--notes trajectories/report_notes.md]
     python -m exo_traj statics --user nominal [--chair-height 0.6 ...] [--cop-margin 0.02] [--joint-margin 1]
+    python -m exo_traj library [--jobs 2] [--out trajectories/library] [--user U ...] [--motion M ...]
 
 `optimise` solves the motion's NLP (transcription.py, motions.py), designs its virtual
 constraints, solves again on their Bezier outputs (bezier_stage.py; linear outputs only, with
 `--outputs moving` the least-squares Bezier fit of the first solution is written instead) and
 writes the MCAP motion file (trajectories/README.md). `statics` prints the physical floor of
-the user's force at lift-off (statics.py) by chair height.
+the user's force at lift-off (statics.py) by chair height. `library` builds (or resumes) the
+motion library over chair heights and users (library.py).
 Exit status 0 on success, 1 when IPOPT fails or the input is invalid, 2 on a usage error.
 """
 
@@ -20,11 +22,12 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import math
+import os
 import sys
 import time
 from pathlib import Path
 
-from . import bezier_stage, motion_file, motions, pipeline, poses, report, statics
+from . import bezier_stage, library, library_report, motion_file, motions, pipeline, poses, report, statics
 from .coordinates import ACTUATED_JOINTS
 from .transcription import ROOT, HybridProblem, Settings
 from .virtual_constraints import make_shaping
@@ -67,9 +70,30 @@ def _settings(command: str, user: str, chair_heights) -> Settings | None:
     return Settings(urdf=urdf, user_name=user, user_mass=mass, user_height=height, chair_height=chair_heights[0])
 
 
+def _margins(settings: Settings, args) -> str | None:
+    """Applies optimise's margin options to `settings`; the message of a bad one, else None."""
+    if not 0.0 <= args.joint_margin <= 5.0:
+        return f"--joint-margin {args.joint_margin} deg is outside 0-5 deg"
+    for name in ("torque_share", "friction_share"):
+        value = getattr(args, name)
+        if not 0.5 <= value <= 1.0:
+            return f"--{name.replace('_', '-')} {value} is outside 0.5-1"
+    if args.user_force_cap is not None and not args.user_force_cap > 0.0:
+        return f"--user-force-cap {args.user_force_cap} N is not positive"
+    settings.joint_margin = math.radians(args.joint_margin)
+    settings.torque_share = args.torque_share
+    settings.friction_share = args.friction_share
+    settings.user_force_cap_n = args.user_force_cap
+    return None
+
+
 def optimise(args) -> int:
     settings = _settings("optimise", args.user, [args.chair_height])
     if settings is None:
+        return 1
+    error = _margins(settings, args)
+    if error is not None:
+        print(f"optimise: {error}", file=sys.stderr)
         return 1
     build = motions.MOTIONS[args.motion]
     spec = build(args.knots) if args.knots else build()
@@ -126,10 +150,12 @@ def main(argv=None) -> int:
         help="virtual constraints h0 = H0 q, or with quadratic terms on the moving coordinates when standing",
     )
     opt.add_argument("--print-level", type=int, default=0, help="IPOPT print level (0-12)")
+    _margin_options(opt)
     rep = sub.add_parser("report", help="write REPORT.md and plots of motion files")
     rep.add_argument("motions", nargs="+", type=Path, help="motion MCAP files")
     rep.add_argument("--out", type=Path, required=True, help="directory of REPORT.md and plots/")
     rep.add_argument("--notes", type=Path, default=NOTES, help=f"markdown notes (default {NOTES.relative_to(ROOT)})")
+    rep.add_argument("--library", type=Path, default=None, help="add the motion library's section (e.g. trajectories/library)")
     sta = sub.add_parser("statics", help="the least user force at lift-off over every seated posture (the physical floor)")
     sta.add_argument("--user", default="nominal", help="nominal, user1, user2 or user3 (Table 1)")
     sta.add_argument(
@@ -142,12 +168,69 @@ def main(argv=None) -> int:
         "--joint-margin", type=float, default=0.0, help="the joints this far inside Table 7's bounds, deg (default 0: the physical floor)"
     )
     sta.add_argument("--urdf", type=Path, default=None, help="another model of the user (e.g. assets/generate.py --sole-* --out DIR)")
+    lib = sub.add_parser("library", help="build or resume the motion library (both motions, chair heights x users)")
+    lib.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="local processes (default: the CPU count)")
+    lib.add_argument("--out", type=Path, default=library.LIBRARY_DIR, help="library directory (default trajectories/library)")
+    lib.add_argument("--user", action="append", default=None, help="a Table 1 user (repeatable; default: all four)")
+    lib.add_argument("--motion", action="append", default=None, choices=sorted(motions.MOTIONS), help="repeatable; default both")
+    lib.add_argument("--chair-height", type=float, action="append", default=None, help="m (repeatable; default the library's grid)")
+    lib.add_argument("--knots", type=_knots, default=None, help="knots per domain (default: the motion's)")
+    _margin_options(lib)
     args = parser.parse_args(argv)
     if args.command == "optimise":
         return optimise(args)
+    if args.command == "library":
+        return build_library(args)
     if args.command == "statics":
         return print_statics(args)
     return write_report(args)
+
+
+def build_library(args) -> int:
+    users = args.user or list(_users())
+    heights = sorted(args.chair_height or library.HEIGHTS)
+    if library.ROOT_HEIGHT not in heights:
+        print(f"library: the heights must include the root, {library.ROOT_HEIGHT} m", file=sys.stderr)
+        return 1
+    if args.jobs < 1:
+        print(f"library: --jobs {args.jobs} must be at least 1", file=sys.stderr)
+        return 1
+    chains = []
+    for user in users:
+        settings = _settings("library", user, heights)
+        if settings is None:
+            return 1
+        error = _margins(settings, args)
+        if error is not None:
+            print(f"library: {error}", file=sys.stderr)
+            return 1
+        chains += [(m, settings) for m in (args.motion or sorted(motions.MOTIONS))]
+    t0 = time.perf_counter()
+    index = library.build(chains, args.out, args.jobs, heights, args.knots, log=lambda line: print(line, flush=True))
+    cells = index["cells"]
+    failed = [c for c in cells if c["status"] != "solved"]
+    built = sorted(c["build_time_s"] for c in cells if c["status"] == "solved" and c.get("warm_start_from_m") is not None)
+    median = f"{built[len(built) // 2]:.1f} s" if built else "-"
+    print(
+        f"library: {len(cells) - len(failed)} of {len(cells)} cells solved in {time.perf_counter() - t0:.0f} s on {args.jobs} "
+        f"processes (warm-started cells: median {median}) -> {args.out / library.INDEX}"
+    )
+    for c in failed:
+        print(f"library: {c['motion']} {c['user']} {c['chair_height_m']:.2f} m failed: {c['reason']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _margin_options(parser) -> None:
+    """The optimisation's margins to the bounds (transcription.Settings; defaults: its own)."""
+    d = Settings()
+    parser.add_argument(
+        "--joint-margin", type=float, default=math.degrees(d.joint_margin), help="the joints this far inside Table 7's bounds, deg"
+    )
+    parser.add_argument("--torque-share", type=float, default=d.torque_share, help="the share of Table 8's torques the motion may use")
+    parser.add_argument(
+        "--friction-share", type=float, default=d.friction_share, help="the share of the feet's and chair's friction cones the motion may use"
+    )
+    parser.add_argument("--user-force-cap", type=float, default=d.user_force_cap_n, help="each hand's force at most this, N (default: none)")
 
 
 TABLE_HEIGHTS = [0.45, 0.50, 0.55, 0.60, 0.65, 0.70, 0.75]
@@ -235,6 +318,10 @@ def write_report(args) -> int:
             spec.name: {d.name: list(d.duration) for d in spec.domains} for spec in (build() for build in motions.MOTIONS.values())
         }
         extra["floors"] = motion_floors
+        if args.library is not None:
+            if not (args.library / library.INDEX).is_file():
+                raise FileNotFoundError(f"{args.library / library.INDEX}: no library index")
+            extra["library"] = lambda plots, out: library_report.section(args.library, plots, out)
         print(report.write_report(args.motions, args.out, extra))
     except (FileNotFoundError, motion_file.MotionFileError) as err:
         print(f"report: {err}", file=sys.stderr)

@@ -24,6 +24,7 @@ import numpy as np
 
 from . import bezier as bz
 from .transcription import MIRROR_Q, HybridProblem
+from .virtual_constraints import remeasured
 
 RANK_TOL = 1e-4
 """Relative singular-value cut of H0 MIRROR_Q: the symmetric directions are above 0.04, the
@@ -39,34 +40,66 @@ def output_rows(h0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return u_r.T @ m, u_r
 
 
-def refine(problem: HybridProblem, out: dict, shaping, print_level: int = 0):
-    """The Bezier stage from the solution `out` of `problem`. `shaping` designs the virtual
-    constraints (virtual_constraints.make_shaping). Returns (problem, solution, shaping) for
-    pipeline.motion_dict: the refined problem, its solution and a shaping that hands out the
-    designed constraints with the solved Bezier."""
-    designs, bezier = {}, {}
-    t_start = 0.0
+class BezierStage:
+    """The Bezier-stage NLP of a motion on fixed virtual-constraint designs.
+
+    `designs`: domain name -> the motion file's virtual_constraints message (linear outputs).
+    Built once, it is solved again at other chair heights (`problem.set_cell`) on the same
+    outputs, which is what lets a controller interpolate between neighbouring cells of a
+    motion library (library.py)."""
+
+    def __init__(self, spec, settings, designs: dict):
+        self.designs, bezier = {}, {}
+        for ds in spec.domains:
+            vc = designs[ds.name]
+            if vc["quadratic"]:
+                raise ValueError(f"{ds.name}: the Bezier stage takes linear outputs only")
+            p, u_r = output_rows(vc["h0"])
+            degree = bz.DEGREE["sitting" if ds.sitting else "standing"]
+            self.designs[ds.name] = (vc, u_r, degree, ds.sitting)
+            bezier[ds.name] = {"P": p, "degree": degree}
+        self.problem = HybridProblem(spec, settings, bezier=bezier)
+
+    def solve(self, warm: dict, print_level: int = 0, max_iter: int = 3000) -> dict:
+        """The stage's solution from `warm`, a solution of either stage of the same motion."""
+        return self.problem.solve(warm=warm, print_level=print_level, max_iter=max_iter)
+
+    def shaping(self, solution: dict, remeasure: bool = False):
+        """pipeline.motion_dict's shaping of `solution`: the designs with its Bezier. With
+        `remeasure` the designs' metrics are evaluated on this solution's knots (a design
+        made on another cell's motion)."""
+
+        def solved_shaping(domain: str, sitting: bool, knots: dict):
+            vc, u_r, degree, _ = self.designs[domain]
+            if remeasure:
+                t = np.asarray(knots["t"], dtype=float)
+                vc = remeasured(self.problem.dyn, vc, knots["q"], knots["qdot"], float(t[-1] - t[0]), sitting)
+            coeffs = u_r @ solution[domain]["bezier_reduced"]
+            t = np.asarray(knots["t"], dtype=float)
+            values = np.asarray(vc["h0"]) @ np.asarray(knots["q"])
+            msg = {"degree": degree, "coefficients": coeffs, "fit_error": bz.fit_error(coeffs, t, values)["max"]}
+            return vc, msg
+
+        return solved_shaping
+
+
+def designs_of(problem: HybridProblem, out: dict, shaping) -> dict:
+    """The virtual constraints `shaping` designs on each domain of a first-stage solution."""
+    designs, t_start = {}, 0.0
     for spec in problem.spec.domains:
         d = out[spec.name]
         n = d["q"].shape[1]
         knots = {"t": t_start + d["T"] * np.arange(n) / (n - 1), "q": d["q"], "qdot": d["v"]}
-        vc, _ = shaping(spec.name, spec.sitting, knots)
-        if vc["quadratic"]:
-            raise ValueError(f"{spec.name}: the Bezier stage takes linear outputs only")
-        p, u_r = output_rows(vc["h0"])
-        degree = bz.DEGREE["sitting" if spec.sitting else "standing"]
-        designs[spec.name] = (vc, u_r, degree)
-        bezier[spec.name] = {"P": p, "degree": degree}
+        designs[spec.name], _ = shaping(spec.name, spec.sitting, knots)
         t_start += d["T"]
-    refined = HybridProblem(problem.spec, problem.s, bezier=bezier)
-    solution = refined.solve(warm=out, print_level=print_level)
+    return designs
 
-    def solved_shaping(domain: str, sitting: bool, knots: dict):
-        vc, u_r, degree = designs[domain]
-        coeffs = u_r @ solution[domain]["bezier_reduced"]
-        t = np.asarray(knots["t"], dtype=float)
-        values = np.asarray(vc["h0"]) @ np.asarray(knots["q"])
-        msg = {"degree": degree, "coefficients": coeffs, "fit_error": bz.fit_error(coeffs, t, values)["max"]}
-        return vc, msg
 
-    return refined, solution, solved_shaping
+def refine(problem: HybridProblem, out: dict, shaping, print_level: int = 0):
+    """The Bezier stage from the first-stage solution `out` of `problem`. `shaping` designs
+    the virtual constraints (virtual_constraints.make_shaping). Returns (problem, solution,
+    shaping) for pipeline.motion_dict: the refined NLP, its solution and a shaping that hands
+    out the designed constraints with the solved Bezier."""
+    stage = BezierStage(problem.spec, problem.s, designs_of(problem, out, shaping))
+    solution = stage.solve(out, print_level=print_level)
+    return stage.problem, solution, stage.shaping(solution)

@@ -986,7 +986,9 @@ def write_report(motions: list[Path], out_dir: Path, extra: dict | None = None) 
     ``durations_bounds`` {domain: [lo, hi]} or {motion: {domain: [lo, hi]}} (s; the duration
     rows show them and the domain durations join the bound checks), ``floors`` a function of
     a motion (the ``read_motion`` dict) giving {"physical": Floor, "margin": Floor,
-    "margin_m": m} (statics.py; a section compares the motion's user force with them). Raises
+    "margin_m": m} (statics.py; a section compares the motion's user force with them),
+    ``library`` a function of (plots directory, report directory) giving the motion library's
+    section (library_report.py; appended at the end). Raises
     ``FileNotFoundError`` for a missing file, ``MotionFileError`` for a malformed one."""
     paths = [Path(p) for p in motions]
     if not paths:
@@ -1018,6 +1020,9 @@ def write_report(motions: list[Path], out_dir: Path, extra: dict | None = None) 
     bench = (extra or {}).get("benchmark")
     if bench:
         head += ["## Benchmark", "", bench.rstrip(), ""]
+    library = (extra or {}).get("library")
+    if library is not None:
+        sections.append(library(plots_dir, out_dir))
     report = out_dir / "REPORT.md"
     report.write_text("\n".join(head + sections).rstrip() + "\n")
     return report

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import casadi as cs
@@ -49,7 +49,11 @@ KNEE = 9  # the left knee; the right one (15) mirrors it
 PITCH = 4
 KNEE_MIN = np.radians(15)  # Table 10
 KNEE_RATE_MIN = np.radians(-240)  # Table 10
-PITCH_ACC_BAND = np.radians([-660.0, 494.0])  # the nominal user's comfort band (Section V-1)
+INITIAL_KNEE_DEG = (60.0, 110.0)
+"""Table 12's initial knee range (a chair too high for it lowers the minimum: library.py)."""
+PITCH_ACC_BAND = np.radians([-660.0, 494.0])
+WARM_MU_INIT = 1e-6
+"""IPOPT's first barrier parameter when warm-started with the duals of a neighbouring solve."""  # the nominal user's comfort band (Section V-1)
 # The sagittal half of the symmetric motion: base x, z, pitch and the left leg.
 REDUCED = [0, 2, 4, 6, 7, 8, 9, 10, 11]
 # With both soles flat, the sagittal half has 9 - 6 = 3 free coordinates: torso pitch, hip
@@ -134,6 +138,20 @@ class Settings:
     its sole behind the heel by up to 13 cm, a pull no real foot can give)."""
     chair_gap: float = 0.10
     """Open space between the chair's front edge and the heels, m (Section II-D)."""
+    joint_margin: float = float(np.radians(1.0))
+    """The joints stay this far inside Table 7's bounds, rad (not in the paper): the closed
+    loop's excursion past a bound falls one for one with it, a degree costs about 5.5 N a hand
+    at lift-off, and 2 deg left chair-to-stand infeasible under the comfort cap at 0.60 m
+    (trajectories/README.md, "Margins")."""
+    torque_share: float = 0.9
+    """The share of Table 8's torques the motion may use (not in the paper): the rest is the
+    controller's authority to correct errors."""
+    friction_share: float = 0.8
+    """The share of the feet's and the chair's friction cones (eq. 9-11) the motion may use
+    (not in the paper), as `torsion_share` for the torsion."""
+    user_force_cap_n: float | None = 25.5
+    """Each hand's force at most this, N (None: Table 10's bounds only). The paper's motions
+    stay below 25.5 N a hand (Sec. V), a result there, a bound here."""
     weights: dict = field(
         default_factory=lambda: {"u": 1.0, "zeta": 200.0, "pitch_rate": 1.0, "pitch_acc": 0.1, "joint_acc": 0.01}
     )
@@ -217,7 +235,15 @@ class HybridProblem:
         o.subject_to(self.chair_x <= self.foot_x - self.sole["length_m"] / 2 - s.chair_gap)
         polys = self._polygons(self.foot_x, self.foot_width, self.chair_x)
         feet_l = cs.vertcat(self.foot_x, self.foot_width / 2, 0)
-        chair = cs.vertcat(self.chair_x, 0, s.chair_height)
+        # The chair height and the hands' force cap are parameters, so a motion library can
+        # solve the same NLP again at a neighbouring cell (set_cell) without rebuilding it.
+        self._chair_height = o.parameter()
+        o.set_value(self._chair_height, s.chair_height)
+        self._user_force_cap = o.parameter()
+        o.set_value(self._user_force_cap, s.user_force_cap_n or 0.0)
+        self._knee0_min = o.parameter()
+        o.set_value(self._knee0_min, np.radians(INITIAL_KNEE_DEG[0]))
+        chair = cs.vertcat(self.chair_x, 0, self._chair_height)
         self._u_scale = np.array([self.limits["joints"][jn]["torque_max_nm"] for jn in ACTUATED_JOINTS[:6]])
 
         cost = 0
@@ -292,6 +318,18 @@ class HybridProblem:
             previous = d
         o.minimize(cost)
 
+    def set_cell(self, chair_height: float, user_force_cap_n: float | None = None, initial_knee_min: float | None = None) -> None:
+        """Poses the same NLP at another chair height (m), if the problem was built with a cap
+        (Settings.user_force_cap_n) under another cap on each hand's force (N), and with
+        another lower bound on the initial knee (rad; None: Table 12's 60 deg)."""
+        if (user_force_cap_n is None) != (self.s.user_force_cap_n is None):
+            raise ValueError("the user force cap can be changed, not added or removed: build the problem with one")
+        self.opti.set_value(self._chair_height, chair_height)
+        self.opti.set_value(self._knee0_min, np.radians(INITIAL_KNEE_DEG[0]) if initial_knee_min is None else initial_knee_min)
+        if user_force_cap_n is not None:
+            self.opti.set_value(self._user_force_cap, user_force_cap_n)
+        self.s = replace(self.s, chair_height=chair_height, user_force_cap_n=user_force_cap_n)
+
     def _contact_position(self, qk, feet_l, chair, sitting):
         """eq. 2 at position level: the left sole flat at `feet_l` (and the chair point at
         `chair`'s x, z); the right sole and y follow by symmetry."""
@@ -364,7 +402,8 @@ class HybridProblem:
                 o.subject_to(c[:, 1] == c[:, 0])
                 o.subject_to(c[:, 2] == c[:, 1])
             o.subject_to(q[PITCH, 0] == 0)
-            o.subject_to(o.bounded(np.radians(60), q[KNEE, 0], np.radians(110)))
+            o.subject_to(q[KNEE, 0] >= self._knee0_min)
+            o.subject_to(q[KNEE, 0] <= np.radians(INITIAL_KNEE_DEG[1]))
             # Table 12: chair support in [0.8, 2] m g. At rest without user force the feet
             # carry the rest, so eq. 8 caps it at 1 - feet_min_share; with the default 0.2
             # that leaves exactly 0.8 m g, stated as one equality (two active inequalities
@@ -402,7 +441,7 @@ class HybridProblem:
         # active).
         repeated = k == 0 and ds is not self.spec.domains[0]
         for j, jn in enumerate(ACTUATED_JOINTS[:6] if not repeated else ()):  # right = left
-            lo, hi = lim[jn]["opt_lower_rad"], lim[jn]["opt_upper_rad"]
+            lo, hi = lim[jn]["opt_lower_rad"] + s.joint_margin, lim[jn]["opt_upper_rad"] - s.joint_margin
             if "knee" in jn and ds.knee_rate_bounded and not (bezier_knots and not at_rest_end):
                 # A non-increasing knee ending at 15 deg stays >= 15 deg: stating the minimum
                 # too would make it and the rate bound both active wherever the knee rests.
@@ -412,7 +451,7 @@ class HybridProblem:
                 o.subject_to(q[6 + j] <= hi)
             else:
                 o.subject_to(o.bounded(max(lo, KNEE_MIN) if "knee" in jn else lo, q[6 + j], hi))
-            t = lim[jn]["torque_nominal_nm"] if "ankle" in jn else lim[jn]["torque_max_nm"]  # Table 8
+            t = s.torque_share * (lim[jn]["torque_nominal_nm"] if "ankle" in jn else lim[jn]["torque_max_nm"])  # Table 8
             o.subject_to(o.bounded(-t, u[j], t))
         if ds.knee_rate_bounded and not at_rest_end:  # at the end v = 0 already
             o.subject_to(o.bounded(KNEE_RATE_MIN, v[KNEE], 0))
@@ -422,9 +461,11 @@ class HybridProblem:
                 o.subject_to(zr == 0)
             else:
                 o.subject_to(o.bounded(0, zr, 1))
+                if s.user_force_cap_n is not None:  # both hands: twice the cap, in user weights
+                    o.subject_to(cs.sumsqr(zr) <= (2 * self._user_force_cap / self.user_weight) ** 2)
         # Friction (eq. 9-11) and unilaterality (eq. 7-8); the left foot stands for both.
         fx, fy, fz, mz = g[6], g[7], g[8], g[11]
-        lim_f = s.mu_feet * fz / np.sqrt(2)
+        lim_f = s.friction_share * s.mu_feet * fz / np.sqrt(2)
         o.subject_to(o.bounded(-lim_f, fx, lim_f))
         o.subject_to(o.bounded(-lim_f, fy, lim_f))
         torsion = s.torsion_share * s.gamma_feet
@@ -440,7 +481,7 @@ class HybridProblem:
         released = ds.guard == "chair_fz_zero" and k == ds.knots - 1
         if sitting and not released:
             fx, fz_c = g[12], g[14]  # fy = 0 by symmetry
-            lim_c = s.mu_chair * fz_c / np.sqrt(2)
+            lim_c = s.friction_share * s.mu_chair * fz_c / np.sqrt(2)
             o.subject_to(o.bounded(-lim_c, fx, lim_c))
             o.subject_to(fz_c >= 0)
         if sitting and not (k == 0 and ds is self.spec.domains[0]):
@@ -506,7 +547,8 @@ class HybridProblem:
 
     def warm_start(self, out: dict) -> None:
         """Initial values from a solution `out` of the same motion (its `reduced` values), and
-        for the Bezier domains a least-squares fit of their outputs and rates."""
+        for the Bezier domains its Bezier coefficients or, from a first-stage solution, a
+        least-squares fit of their outputs and rates."""
         o = self.opti
         for ds in self.spec.domains:
             d, prev = self.domains[ds.name], out[ds.name]
@@ -515,7 +557,9 @@ class HybridProblem:
                     o.set_initial(var, value)
             o.set_initial(d["T"], prev["T"])
             bz = self.bezier.get(ds.name)
-            if bz is not None:
+            if bz is not None and "bezier_reduced" in prev:  # a Bezier-stage solution
+                o.set_initial(d["bezier_reduced"], prev["bezier_reduced"])
+            elif bz is not None:
                 qr, vr = prev["reduced"][:2]
                 n = qr.shape[1]
                 t = prev["T"] * np.arange(n) / (n - 1)
@@ -527,14 +571,23 @@ class HybridProblem:
     def solve(self, seated=None, standing=None, max_iter=3000, print_level=0, warm=None):
         """Solves from the interpolation `seated` -> `standing` (`_guess`), or from the
         solution `warm` (`warm_start`)."""
+        duals = None
         if warm is not None:
             self.warm_start(warm)
+            duals = warm.get("lam_g")
+            if duals is not None and np.size(duals) != self.opti.ng:
+                duals = None
         else:
             self._guess(seated, standing)
+        extra = {}
+        if duals is not None:  # a solution of this very NLP: start IPOPT near its central path
+            self.opti.set_initial(self.opti.lam_g, duals)
+            extra = {"warm_start_init_point": "yes", "mu_init": WARM_MU_INIT, "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
         self.opti.solver(
             "ipopt",
             {"print_time": False, "expand": True},
             {
+                **extra,
                 "max_iter": max_iter,
                 "print_level": print_level,
                 "tol": 1e-6,
@@ -557,6 +610,7 @@ class HybridProblem:
             "objective": float(sol.value(self.opti.f)),
             "status": str(stats["return_status"]),
             "domains": [ds.name for ds in self.spec.domains],
+            "lam_g": np.asarray(sol.value(self.opti.lam_g)).ravel(),
         }
         for name, d in self.domains.items():
             out[name] = {key: np.asarray(sol.value(var)) for key, var in d.items() if not key.startswith("_")}

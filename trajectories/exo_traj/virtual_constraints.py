@@ -637,6 +637,22 @@ def flat_metrics(res: dict) -> dict:
     return {k: float(v) for k, v in out.items()}
 
 
+def remeasured(dyn, vc_msg: dict, q: np.ndarray, v: np.ndarray, duration: float, sitting: bool) -> dict:
+    """The motion file's virtual_constraints message `vc_msg` (a design made on another
+    motion) with its knot metrics evaluated along this motion's knots q, v (18 x N) and
+    their Hermite midpoints; the design itself (H0, s_z, kappa) unchanged."""
+    kind = "sitting" if sitting else "standing"
+    vc = {"H0": np.asarray(vc_msg["h0"], dtype=float), "quadratic": [(r["row"], r["i"], r["j"], r["coef"]) for r in vc_msg["quadratic"]]}
+    old = vc_msg["metrics"]
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    mid = hermite_midpoints(q, np.asarray(v, dtype=float), duration)
+    metrics = evaluate_design(vc, knot_terms(dyn, q, kind), q, old["s_z"])
+    metrics.update(ny=old["ny"], kappa=old["kappa"], s_z=old["s_z"], construction_knot=old["construction_knot"])
+    metrics["validation"] = evaluate_design(vc, knot_terms(dyn, mid, kind), mid, old["s_z"])
+    flat = flat_metrics({"metrics": metrics, "start": {"metrics": {"objective": old["objective_qr_start"]}}})
+    return {**vc_msg, "metrics": flat}
+
+
 MAX_CANDIDATES = 6
 """Construction knots make_shaping tries by default (each is a barrier solve over all the
 domain's knots, so trying every knot costs O(N^2))."""

@@ -37,5 +37,13 @@ pub mod qp;
 #[cfg(feature = "std")]
 pub mod controller;
 
+// The motion library: its index (JSON) and the blend of neighbouring cells' motions.
+#[cfg(feature = "std")]
+pub mod blend;
+#[cfg(feature = "std")]
+pub mod chair_estimate;
+#[cfg(feature = "std")]
+pub mod library;
+
 #[cfg(feature = "std")]
 pub use motion::{Motion, MotionError};

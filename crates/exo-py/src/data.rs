@@ -1,8 +1,9 @@
 //! The nominal data set shipped with the wheel: the four plant URDFs of Table 1, the limits
-//! sidecar (Tables 7, 8) and the two committed motions, with the repository's relative layout.
+//! sidecar (Tables 7, 8), the two committed motions and the motion library (its index and
+//! every solved cell, listed by build.rs), with the repository's relative layout.
 //!
 //! How it ships: the files are compiled into the extension module (`include_bytes!` of the
-//! repository files, about 230 kB), so the wheel is one `.so` plus stubs and nothing can drift
+//! repository files, about 230 kB and the library's cells, about 40 kB each), so the wheel is one `.so` plus stubs and nothing can drift
 //! between the repository and a copy of it. The simulator reads its files from a directory
 //! (`exo_sim::closed_loop::simulate` takes a `root`, and a motion names its URDF relative to
 //! it), so on first use [`nominal_root`] writes them once under the system's temporary
@@ -32,7 +33,10 @@ macro_rules! repo_file {
     };
 }
 
-/// Every file `exo.simulate` reads for the nominal motions and the four users.
+include!(concat!(env!("OUT_DIR"), "/library_files.rs"));
+
+/// The files `exo.simulate` reads for the nominal motions and the four users, besides the
+/// library's.
 const FILES: [DataFile; 7] = [
     repo_file!("assets/urdf/exo_nominal.urdf"),
     repo_file!("assets/urdf/exo_user1.urdf"),
@@ -51,14 +55,14 @@ pub(crate) fn nominal_root() -> PyResult<PathBuf> {
 
 fn materialise() -> Result<PathBuf, (std::io::ErrorKind, String)> {
     let mut all = Vec::new();
-    for f in &FILES {
+    for f in FILES.iter().chain(LIBRARY) {
         all.extend_from_slice(f.rel.as_bytes());
         all.push(0);
         all.extend_from_slice(f.bytes);
     }
     let hash = exo_control::motion::sha256_hex(&all);
     let dir = std::env::temp_dir().join(format!("exo-{}-{}", env!("CARGO_PKG_VERSION"), &hash[..16]));
-    for f in &FILES {
+    for f in FILES.iter().chain(LIBRARY) {
         write_if_different(&dir.join(f.rel), f.bytes)
             .map_err(|e| (e.kind(), format!("cannot write exo's nominal data under {}: {e}", dir.display())))?;
     }
@@ -91,7 +95,8 @@ pub(crate) fn root_or_nominal(root: Option<PathBuf>) -> PyResult<PathBuf> {
 }
 
 /// The directory of exo's nominal data set (the four URDFs of Table 1 and `limits.json` under
-/// `assets/urdf/`, the two nominal motions under `trajectories/`), as a path string.
+/// `assets/urdf/`, the two nominal motions and the motion library under `trajectories/`), as
+/// a path string.
 ///
 /// The files are compiled into the module and written there on first use; the layout is the
 /// repository's, so the path works as `root=` of `exo.simulate`, and e.g.

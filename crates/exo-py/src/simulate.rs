@@ -102,9 +102,12 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
 /// ## Parameters
 /// - `motion`: `"chair-to-stand"` (default) or `"chair-to-crouch-to-stand"`;
 /// - `user`: the plant's model, `"nominal"` (default), `"user1"`, `"user2"`, `"user3"`
-///   (Table 1) or a path to a URDF ending in `.urdf`; the controller always runs on the
-///   nominal model;
-/// - `chair_height`: m (default: the motion's, 0.60), between 0.2 and 1.2;
+///   (Table 1) or a path to a URDF ending in `.urdf`;
+/// - `chair_height`: m (default: the pinned motion's, or 0.60), between 0.2 and 1.2; the
+///   controller is not told it: it estimates it from its first sensor frame and takes its
+///   motion from the motion library (`trajectories/library/`) at that estimate;
+/// - `controller_user`: the user the controller is fitted to (default: the plant's user;
+///   `"nominal"` on another user is Table 2's mismatch case);
 /// - `user_force`: the user's arm force, `"nominal"` (zeta*), `"zero"`, or a factor on zeta*
 ///   (a number or its string);
 /// - `spasticity`: knee spasticity, `"left"`, `"right"` or `"both"`, optionally `":NM"`
@@ -112,7 +115,8 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
 /// - `torque_deficiency`: motors delivering less torque, `"right"`, `"left"`, `"all"` or
 ///   joint names (`"r_knee,r_hip_sagittal"`), optionally `":FRACTION"` (default 0.15);
 /// - `duration`: simulated time, s (default: the motion's duration + 1 s), in (0, 600];
-/// - `motion_file`: a motion MCAP file to use instead of the nominal one;
+/// - `motion_file`: pin one motion MCAP file instead of the library (the controller on its
+///   model), e.g. the committed `trajectories/chair_to_stand.mcap`;
 /// - `root`: a directory laid out as the repository (`assets/urdf/`, `trajectories/`) to read
 ///   the motions, URDFs and `limits.json` from instead of the data shipped with exo
 ///   (`exo.data_root()`);
@@ -139,6 +143,7 @@ fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings)
     torque_deficiency = None,
     duration = None,
     *,
+    controller_user = None,
     motion_file = None,
     root = None,
     controller_settings = None,
@@ -155,6 +160,7 @@ pub(crate) fn simulate(
     spasticity: Option<&str>,
     torque_deficiency: Option<&str>,
     duration: Option<f64>,
+    controller_user: Option<&str>,
     motion_file: Option<PathBuf>,
     root: Option<PathBuf>,
     controller_settings: Option<&Bound<'_, PyDict>>,
@@ -166,6 +172,7 @@ pub(crate) fn simulate(
         motion: MotionChoice::parse(motion).map_err(value_err)?,
         motion_file,
         user: UserChoice::parse(user).map_err(value_err)?,
+        controller_user: controller_user.map(Scenario::parse_controller_user).transpose().map_err(value_err)?,
         chair_height,
         user_force: user_force.map_or(Ok(UserForce::Nominal), self::user_force)?,
         spasticity: spasticity.map(Spasticity::parse).transpose().map_err(value_err)?,

@@ -30,6 +30,7 @@ use nalgebra::Vector3;
 use crate::faults::{Faults, SensorPath};
 use crate::initial::{seated_pose, InitialError, Soles};
 use crate::loop_plant::{LoopPlant, PlantKind, RapierLoop, Slip};
+use crate::plan::{self, LibraryPlan, PlanError};
 use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantError, PlantSettings, Violations, GAMMA_LEN};
 use crate::rapier_plant::{RapierError, RapierPlant, RapierSettings};
 use crate::scenario::{Scenario, ScenarioError, SETTLE_S};
@@ -133,6 +134,8 @@ pub struct Run {
     pub stopped: Option<String>,
     /// The first fault the controller reported: `at t = ... s: message`.
     pub first_fault: Option<String>,
+    /// How the controller's motion came from the library (`None`: a pinned motion file).
+    pub plan: Option<LibraryPlan>,
 }
 
 /// Why a run could not be made.
@@ -167,6 +170,12 @@ pub enum SimError {
     /// No seated pose.
     #[error(transparent)]
     Initial(#[from] InitialError),
+    /// No motion from the library.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// No chair height estimate.
+    #[error("chair height estimate: {0}")]
+    ChairEstimate(#[from] exo_control::chair_estimate::ChairEstimateError),
     /// A dynamics call failed.
     #[error("dynamics: {0}")]
     Dynamics(#[from] exo_dynamics::DynError),
@@ -185,35 +194,94 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64),
 ) -> Result<Run, SimError> {
     scenario.validate()?;
-    let motion = Motion::load(scenario.motion_path(root))?;
-    let controller_urdf = root.join(&motion.meta.urdf.file);
-    motion.check_urdf(&controller_urdf)?;
-    let controller_model = load_model(&controller_urdf)?;
     let plant_urdf = scenario.user.urdf(root);
     let plant_model = load_model(&plant_urdf)?;
     // The exo's coordinates before anything reads the model's frames (the ideal plant checks
     // them too; this names the joint for both plants).
     plant_model.check_joint_order(&exo_dynamics::EXO_JOINT_ORDER).map_err(BuildError::from)?;
+    // The seat: the pinned motion's, or the plant's user's library motion at its chair.
+    let (lib, seat_motion, seat_cells, chair_height) = match &scenario.motion_file {
+        Some(file) => {
+            let m = Motion::load(file)?;
+            let h = scenario.chair_height.unwrap_or(m.meta.chair_height_m);
+            (None, m, Vec::new(), h)
+        }
+        None => {
+            let lib = plan::library(root)?;
+            let h = scenario.chair_height.unwrap_or(plan::DEFAULT_CHAIR_HEIGHT_M);
+            let (m, cells) = plan::seat(&lib, scenario, h)?;
+            (Some(lib), m, cells, h)
+        }
+    };
 
-    let f = &motion.meta.friction;
+    let f = &seat_motion.meta.friction;
     let mut plant_settings = settings.plant;
     if plant_settings.friction == crate::plant::Friction::default() {
         plant_settings.friction =
             crate::plant::Friction { mu_feet: f.mu_feet, mu_chair: f.mu_chair, gamma_feet: f.gamma_feet_m };
     }
-    let chair_height = scenario.chair_height.unwrap_or(motion.meta.chair_height_m);
-    let first = motion.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
+    let first = seat_motion.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
+    let seat_urdf = root.join(&seat_motion.meta.urdf.file);
     // The rapier plant's ground and seat are real: another user's model seated at the motion's
     // knot may hold its feet above or in the ground (User 1: 4.4 cm above), so its pose is
     // re-solved with the soles on the ground (the ideal plant anchors the contacts where they
     // are, as the paper's simulator).
-    let rapier_user = settings.plant_kind == PlantKind::Rapier && plant_urdf != controller_urdf;
-    let soles = if settings.plant_kind == PlantKind::Rapier { Soles::OnGround } else { Soles::AsInKnot };
-    let q0 = if scenario.chair_height.is_some() || rapier_user {
+    let rapier_user = settings.plant_kind == PlantKind::Rapier && plant_urdf != seat_urdf;
+    // A blend of two cells' seated knots is near, not on, the contacts (its soles 0.5 mm off
+    // the ground at 0.625 m): solved again, the soles put on the ground.
+    let blended = seat_cells.len() > 1;
+    let soles = if settings.plant_kind == PlantKind::Rapier || blended { Soles::OnGround } else { Soles::AsInKnot };
+    let on_knot = (chair_height - seat_motion.meta.chair_height_m).abs() < 1e-12 && !blended;
+    let q0 = if !on_knot || rapier_user {
         seated_pose(&plant_model, &first.q, chair_height, soles)?
     } else {
         first.q.to_vec()
     };
+    let mut ideal = Plant::new(plant_model.clone(), plant_settings)?;
+    ideal.set_state(&q0, &[0.0; 18], 0.0)?;
+    ideal.set_contacts(ContactSet::Sitting)?;
+    let fr = plant_settings.friction;
+    let rapier_settings = RapierSettings {
+        dt: plant_settings.dt,
+        mu_feet: fr.mu_feet,
+        mu_chair: fr.mu_chair,
+        chair_height,
+        // The seat's front edge 0.2 m ahead of the optimisation's chair point.
+        seat_front_x: seat_motion.meta.chair_point_m[0] + 0.2,
+        ..settings.rapier
+    };
+    let mut rapier = match settings.plant_kind {
+        PlantKind::Ideal => None,
+        PlantKind::Rapier => {
+            let mut plant = RapierPlant::new(&plant_model, rapier_settings)?;
+            plant.set_state(&q0, &[0.0; 18], 0.0)?;
+            Some(RapierLoop::new(plant, &plant_model)?)
+        }
+    };
+
+    // The controller: on the pinned motion's model, or fitted to its user and choosing its
+    // library motion by the chair it sees in its first sensor frame.
+    let (motion, controller_urdf, library_plan) = match lib {
+        None => {
+            let urdf = root.join(&seat_motion.meta.urdf.file);
+            (seat_motion, urdf, None)
+        }
+        Some(lib) => {
+            let user = plan::controller_user(scenario)?;
+            let urdf = plan::controller_urdf(root, &user);
+            let model = load_model(&urdf)?;
+            let mut first_read = SensorPath::new(&plant_model, scenario.faults)?;
+            let frame = match rapier.as_mut() {
+                Some(r) => first_read.read(r, &plant_model)?,
+                None => first_read.read(&mut ideal, &plant_model)?,
+            };
+            let estimate = exo_control::chair_estimate::chair_height(&model, &mut Data::new(&model), &frame.q)?;
+            let (m, p) = plan::controller_motion(&lib, scenario, estimate, chair_height, seat_cells)?;
+            (m, urdf, Some(p))
+        }
+    };
+    motion.check_urdf(&controller_urdf)?;
+    let controller_model = load_model(&controller_urdf)?;
     let ctrl = Controller::new(&controller_model, &motion, &settings.controller)?;
     let duration = scenario.duration.unwrap_or(motion.duration() + SETTLE_S);
     let dt = plant_settings.dt;
@@ -231,28 +299,9 @@ pub fn simulate(
         perturbation,
         ticks,
     };
-    let done = match settings.plant_kind {
-        PlantKind::Ideal => {
-            let mut plant = Plant::new(plant_model.clone(), plant_settings)?;
-            plant.set_state(&q0, &[0.0; 18], 0.0)?;
-            plant.set_contacts(ContactSet::Sitting)?;
-            run_loop(plant, &plant_model, parts, progress)
-        }
-        PlantKind::Rapier => {
-            let fr = plant_settings.friction;
-            let rapier = RapierSettings {
-                dt,
-                mu_feet: fr.mu_feet,
-                mu_chair: fr.mu_chair,
-                chair_height,
-                // The seat's front edge 0.2 m ahead of the optimisation's chair point.
-                seat_front_x: motion.meta.chair_point_m[0] + 0.2,
-                ..settings.rapier
-            };
-            let mut plant = RapierPlant::new(&plant_model, rapier)?;
-            plant.set_state(&q0, &[0.0; 18], 0.0)?;
-            run_loop(RapierLoop::new(plant, &plant_model)?, &plant_model, parts, progress)
-        }
+    let done = match rapier {
+        None => run_loop(ideal, &plant_model, parts, progress),
+        Some(r) => run_loop(r, &plant_model, parts, progress),
     };
     Ok(Run {
         scenario: scenario.clone(),
@@ -269,6 +318,7 @@ pub fn simulate(
         wall_s: done.wall_s,
         stopped: done.stopped,
         first_fault: done.first_fault,
+        plan: library_plan,
     })
 }
 

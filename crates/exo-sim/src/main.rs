@@ -30,6 +30,32 @@ enum Command {
     /// The robustness study of the paper (Sections VI-C, VII, VIII) for both motions: write
     /// robustness.json, REPORT.md and plots.
     Robustness(RobustnessArgs),
+    /// The operating envelope: success by chair height (0.45-0.75 m every 0.01) x user x motion
+    /// on the ideal and the rapier plant, controller fitted to the user: write envelope.json,
+    /// ENVELOPE.md and heat maps.
+    Envelope(EnvelopeArgs),
+}
+
+#[derive(clap::Args)]
+struct EnvelopeArgs {
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Only this motion (default: both).
+    #[arg(long, value_parser = MotionChoice::parse)]
+    motion: Option<MotionChoice>,
+    /// Only this plant (default: both).
+    #[arg(long, value_parser = PlantKind::parse)]
+    plant: Option<PlantKind>,
+    /// Only this user (default: the four of Table 1).
+    #[arg(long, value_parser = Scenario::parse_controller_user)]
+    user: Option<String>,
+    /// The chair heights' step, m.
+    #[arg(long, default_value_t = 0.01)]
+    step: f64,
+    /// Output directory.
+    #[arg(long, default_value = "out/envelope")]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -53,14 +79,19 @@ struct StandArgs {
     /// The nominal motion.
     #[arg(long, default_value = "chair-to-stand", value_parser = MotionChoice::parse)]
     motion: MotionChoice,
-    /// The motion's MCAP file (default: the committed trajectories/<motion>.mcap).
+    /// Pin one motion file (e.g. trajectories/chair_to_stand.mcap), the controller on its
+    /// model; default: the motion library (trajectories/library/), the controller choosing its
+    /// motion by the chair height it estimates.
     #[arg(long)]
     motion_file: Option<PathBuf>,
-    /// The plant's model (Table 1): nominal, user1, user2, user3 or a URDF path; the controller
-    /// always runs on the nominal model.
+    /// The plant's model (Table 1): nominal, user1, user2, user3 or a URDF path.
     #[arg(long, default_value = "nominal", value_parser = UserChoice::parse)]
     user: UserChoice,
-    /// Chair height, m (default: the motion's, 0.60).
+    /// The user the controller is fitted to on the library (default: the plant's; nominal on
+    /// another user is Table 2's mismatch case).
+    #[arg(long, value_parser = Scenario::parse_controller_user)]
+    controller_user: Option<String>,
+    /// Chair height, m (default: the pinned motion's, or 0.60).
     #[arg(long, allow_negative_numbers = true)]
     chair_height: Option<f64>,
     /// The user's arm force: nominal (zeta*), zero, or a factor on zeta*.
@@ -121,6 +152,7 @@ fn main() -> ExitCode {
         }
         Command::Stand(args) => stand(*args),
         Command::Robustness(args) => robustness(args),
+        Command::Envelope(args) => envelope(args),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
@@ -139,6 +171,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
         motion: args.motion,
         motion_file: args.motion_file,
         user: args.user,
+        controller_user: args.controller_user,
         chair_height: args.chair_height,
         user_force: args.user_force,
         spasticity: args.spasticity,
@@ -192,6 +225,17 @@ fn stand(args: StandArgs) -> Result<bool, String> {
         "{} on the {} model, {} plant, chair {:.2} m, {:.2} s simulated",
         summary.motion, summary.user, summary.plant, summary.chair_height_m, summary.duration_s
     );
+    if let Some(p) = &summary.plan {
+        let cells: Vec<String> =
+            p.cells.iter().map(|c| format!("{:.2} m x {:.2}", c.chair_height_m, c.weight)).collect();
+        println!(
+            "controller on {}, chair estimated {:.4} m ({:+.1} mm), library cells {}",
+            p.controller_user,
+            p.chair_height_estimate_m,
+            1000.0 * p.chair_height_estimate_error_m,
+            cells.join(" + ")
+        );
+    }
     print!("{}", exo_sim::outputs::metrics_table(&summary));
     if let Some(f) = &summary.first_fault {
         println!("first controller fault {f}");
@@ -244,6 +288,56 @@ fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     );
     for c in robustness::analysis::conclusions(&study) {
         println!("{:>15}: {:?}: {}", c.key, c.verdict, c.evidence);
+    }
+    println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
+    Ok(true)
+}
+
+/// Runs the envelope; Ok(true): it ran (its cells' verdicts are results, not errors).
+fn envelope(args: EnvelopeArgs) -> Result<bool, String> {
+    use exo_sim::envelope::{self, EnvelopeOptions};
+    let root = repo_root();
+    if !(args.step.is_finite() && args.step >= 0.001 && args.step <= 0.3) {
+        return Err(format!("--step {} m is outside 0.001-0.3 m", args.step));
+    }
+    let mut options = EnvelopeOptions { jobs: args.jobs, ..EnvelopeOptions::default() };
+    options.heights.2 = args.step;
+    if let Some(m) = args.motion {
+        options.motions = vec![m];
+    }
+    if let Some(p) = args.plant {
+        options.plants = vec![p];
+    }
+    if let Some(u) = args.user {
+        options.users = vec![u];
+    }
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
+    bar.set_message("envelope");
+    let env = envelope::run(&root, &options, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let files = env.write(&args.out).map_err(|e| e.to_string())?;
+    let ok = env.cells.iter().filter(|c| c.success).count();
+    println!(
+        "{ok} of {} cells succeed ({} runs on {} threads in {:.1} s)",
+        env.cells.len(),
+        env.cells.iter().filter(|c| c.ran).count(),
+        env.threads,
+        env.wall_s
+    );
+    for p in &options.plants {
+        for u in &options.users {
+            let gaps = env.uncovered(u, p.name());
+            println!("{:>6} {:>7}: {} heights without a motion that stands up", p.name(), u, gaps.len());
+        }
     }
     println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
     Ok(true)

@@ -202,6 +202,10 @@ pub struct Summary {
     /// The rapier plant's contacts: how far they slid, foot lift-offs and rolls (null on the
     /// ideal plant, whose contacts cannot give way).
     pub slip: Option<Slip>,
+    /// How the controller's motion came from the motion library: its user, its estimate of
+    /// the chair and that estimate's error, the cells and their weights (null: a pinned
+    /// motion file).
+    pub plan: Option<crate::plan::LibraryPlan>,
 }
 
 /// Why the metrics could not be computed.
@@ -385,6 +389,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         stopped: run.stopped.clone(),
         first_fault: run.first_fault.clone(),
         slip: run.slip,
+        plan: run.plan.clone(),
     })
 }
 

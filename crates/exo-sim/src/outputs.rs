@@ -175,6 +175,22 @@ fn report_markdown(s: &Summary, plots: &[(PathBuf, String)], against: &str) -> S
         s.torque_deficiency.as_deref().unwrap_or("none"),
         s.duration_s
     );
+    match &s.plan {
+        Some(p) => {
+            let cells: Vec<String> = p.cells.iter().map(|c| format!("`{}` x {:.3}", c.file, c.weight)).collect();
+            let _ = writeln!(
+                out,
+                "The controller, fitted to `{}`, estimated the chair at {:.4} m ({:+.1} mm) from its first sensor frame and tracks the library motion of {}.\n",
+                p.controller_user,
+                p.chair_height_estimate_m,
+                1000.0 * p.chair_height_estimate_error_m,
+                cells.join(" + ")
+            );
+        }
+        None => {
+            let _ = writeln!(out, "The controller tracks the pinned motion file.\n");
+        }
+    }
     let _ = writeln!(out, "## Metrics (Section VII-A)\n\n```\n{}```\n", metrics_table(s));
     let _ = writeln!(out, "## Stages\n");
     let _ = writeln!(

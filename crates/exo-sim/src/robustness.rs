@@ -22,7 +22,6 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use exo_control::controller::{ControllerSettings, Objectives as ControlObjectives};
-use exo_control::Motion;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
 use rayon::prelude::*;
@@ -179,12 +178,7 @@ pub fn run(
     let start = Instant::now();
     let mut all: Vec<Case> = Vec::new();
     for &motion in &options.motions {
-        let path = Scenario { motion, ..Scenario::default() }.motion_path(root);
-        let m = Motion::load(&path).map_err(|e| RobustnessError::Case {
-            case: motion.name().into(),
-            message: format!("{}: {e}", path.display()),
-        })?;
-        let cs = cases::cases(motion, m.meta.chair_height_m, options.selection)
+        let cs = cases::cases(motion, crate::plan::DEFAULT_CHAIR_HEIGHT_M, options.selection)
             .map_err(|message| RobustnessError::Case { case: motion.name().into(), message })?;
         all.extend(cs);
     }

@@ -271,12 +271,16 @@ pub fn joint_slot(name: &str) -> Option<usize> {
 pub struct Scenario {
     /// The motion.
     pub motion: MotionChoice,
-    /// Another file for the motion (e.g. a re-optimised one); `None`: the committed
-    /// [`MotionChoice::file`].
+    /// A motion file to pin (e.g. [`MotionChoice::file`] or a re-optimised one); `None`: the
+    /// motion library ([`crate::plan`]).
     pub motion_file: Option<PathBuf>,
     /// The plant's model.
     pub user: UserChoice,
-    /// Chair height, m (`None`: the motion's).
+    /// The user the controller is fitted to on the library (`None`: the plant's; `nominal`
+    /// on another plant is Table 2's mismatch case). Not used with a pinned motion file,
+    /// whose model the controller runs on.
+    pub controller_user: Option<String>,
+    /// Chair height, m (`None`: the pinned motion's, or 0.60 on the library).
     pub chair_height: Option<f64>,
     /// The user's force.
     pub user_force: UserForce,
@@ -300,6 +304,7 @@ impl Default for Scenario {
             motion: MotionChoice::ChairToStand,
             motion_file: None,
             user: UserChoice::Named("nominal".into()),
+            controller_user: None,
             chair_height: None,
             user_force: UserForce::Nominal,
             spasticity: None,
@@ -311,9 +316,16 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// The motion file, under `root` unless given.
-    pub fn motion_path(&self, root: &Path) -> PathBuf {
-        self.motion_file.clone().unwrap_or_else(|| root.join(self.motion.file()))
+    /// The user a controller fitted to a Table 1 user: `nominal|user1|user2|user3`.
+    pub fn parse_controller_user(s: &str) -> Result<String, ScenarioError> {
+        match s {
+            "nominal" | "user1" | "user2" | "user3" => Ok(s.to_string()),
+            _ => Err(ScenarioError::Option {
+                option: "controller-user",
+                value: s.to_string(),
+                expected: "nominal, user1, user2 or user3 (the library's users)",
+            }),
+        }
     }
 
     /// Checks the numeric fields: chair height in (0.2, 1.2) m, duration in (0, 600] s.

@@ -20,7 +20,7 @@ fn run(plant_kind: PlantKind, motion: MotionChoice, duration: Option<f64>, mu_ch
     let scenario = Scenario { motion, duration, ..Scenario::default() };
     if let Some(mu_chair) = mu_chair {
         // The motion's own feet friction and torsion, another chair.
-        let f = exo_control::Motion::load(scenario.motion_path(&root())).expect("motion").meta.friction;
+        let f = exo_control::Motion::load(root().join(motion.file())).expect("motion").meta.friction;
         settings.plant.friction = Friction { mu_feet: f.mu_feet, mu_chair, gamma_feet: f.gamma_feet_m };
     }
     simulate(&root(), &scenario, &settings, &mut |_| {}).expect("run")

@@ -164,13 +164,18 @@ pub fn chair_heights() -> Vec<(String, f64)> {
 }
 
 /// Every case of `selection` for `motion`, whose nominal chair height is `nominal_height_m`
-/// (a case at that height runs as the nominal, from the motion's first knot).
+/// (a case at that height runs as the nominal).
 pub fn cases(motion: MotionChoice, nominal_height_m: f64, selection: Selection) -> Result<Vec<Case>, String> {
     let reduced = selection == Selection::Reduced;
     let base = Scenario { motion, ..Scenario::default() };
     let at_height =
         |h: f64| Scenario { chair_height: ((h - nominal_height_m).abs() > 1e-9).then_some(h), ..base.clone() };
-    let user = |name: &str| Scenario { user: UserChoice::Named(name.into()), ..base.clone() };
+    // Table 2 as the paper ran it: the controller on the nominal user, the plant on another.
+    let user = |name: &str| Scenario {
+        user: UserChoice::Named(name.into()),
+        controller_user: Some("nominal".into()),
+        ..base.clone()
+    };
     let su = |test, key: String, scenario| Case {
         test,
         key,

@@ -1,0 +1,139 @@
+"""The motion library (trajectories/exo_traj/library.py) on a coarse chain of two cells:
+the cells share their root's virtual constraints, keep the hands' cap, are indexed with their
+summaries, and a second build resumes instead of solving again."""
+
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "trajectories"))
+
+from exo_traj import library, motion_file  # noqa: E402
+from exo_traj.transcription import Settings  # noqa: E402
+
+from conftest import COARSE_KNOTS  # noqa: E402
+
+KNOTS = COARSE_KNOTS["chair-to-stand"]
+HEIGHTS = (0.60, 0.65)
+
+
+def test_chains_start_at_the_root_and_walk_outwards():
+    assert library.chain_order(library.HEIGHTS) == [0.60, 0.65, 0.70, 0.75, 0.55, 0.50, 0.45]
+    assert library.toward_root(0.45) == [0.50, 0.55, 0.60]
+    assert library.toward_root(0.70) == [0.65, 0.60]
+    assert library.toward_root(0.60) == []
+    with pytest.raises(ValueError, match="root height"):
+        library.chain_order([0.5, 0.55])
+
+
+def test_caps_follow_the_comfort_figure_and_the_floor():
+    assert library.caps_for(9.5) == [25.5]
+    assert library.caps_for(22.0) == [25.5, pytest.approx(26.4)]
+    assert library.caps_for(30.0) == [pytest.approx(36.0)]
+    assert library.caps_for(None) == [25.5]
+
+
+def test_cell_files_are_named_by_motion_user_and_millimetres():
+    assert library.Cell("chair-to-crouch-to-stand", "user1", 0.45).file == "chair_to_crouch_to_stand/user1_450mm.mcap"
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    out = tmp_path_factory.mktemp("library")
+    lines = []
+    index = library.build([("chair-to-stand", Settings())], out, jobs=1, heights=HEIGHTS, knots=KNOTS, log=lines.append)
+    return out, index, lines
+
+
+def test_every_cell_is_solved_and_indexed(built):
+    out, index, _ = built
+    assert index["heights_m"] == list(HEIGHTS)
+    assert [(c["motion"], c["user"], c["chair_height_m"]) for c in index["cells"]] == [("chair-to-stand", "nominal", h) for h in HEIGHTS]
+    for c in index["cells"]:
+        assert c["status"] == "solved", c
+        assert (out / c["file"]).is_file()
+        assert c["peak_user_force_hand_n"] <= (c["user_force_cap_hand_n"] or np.inf) * (1 + 1e-6)
+        assert c["duration_s"] > 0 and c["max_abs_pitch_acc_deg_s2"] > 0
+    root, above = index["cells"]
+    assert root["warm_start_from_m"] is None and above["warm_start_from_m"] == 0.60
+    assert not (out / ".journal").exists()
+
+
+def test_the_cells_share_the_roots_outputs_and_sit_at_their_heights(built):
+    out, index, _ = built
+    root, above = (motion_file.read_motion(out / c["file"]) for c in index["cells"])
+    assert above["chair_height_m"] == 0.65 and above["chair_point_m"][2] == pytest.approx(0.65)
+    for a, b in zip(root["domains"], above["domains"]):
+        assert a["name"] == b["name"]
+        np.testing.assert_array_equal(a["virtual_constraints"]["h0"], b["virtual_constraints"]["h0"])
+        # the metrics are the design's on this cell's own knots
+        assert a["virtual_constraints"]["metrics"]["cond_M_max"] != b["virtual_constraints"]["metrics"]["cond_M_max"]
+    sit_root, sit_above = root["domains"][0]["knots"]["q"], above["domains"][0]["knots"]["q"]
+    assert not np.allclose(sit_root, sit_above)
+
+
+def test_a_file_reads_back_as_the_warm_start_it_was_solved_from(built):
+    out, index, _ = built
+    motion = motion_file.read_motion(out / index["cells"][1]["file"])
+    stage = library._stage_from_file(library.motions.chair_to_stand(KNOTS), Settings(user_force_cap_n=25.5), out / index["cells"][0]["file"])
+    warm = library.out_from_motion(stage.problem, motion)
+    stage.problem.set_cell(0.65, index["cells"][1]["user_force_cap_hand_n"] or stage.problem.user_weight)
+    for ds, dom in zip(stage.problem.spec.domains, motion["domains"]):
+        np.testing.assert_allclose(warm[ds.name]["reduced"][0], np.asarray(dom["knots"]["q"])[library.REDUCED], atol=0)
+    # solved again from it, the NLP stays at the file's optimum (to IPOPT's tolerance, 1e-6:
+    # the knots to 1e-5, the Bezier coefficients, of order 1-5 and less well determined by the
+    # degenerate optimum, to 1e-3 relative)
+    again = stage.solve(warm)
+    for ds, dom in zip(stage.problem.spec.domains, motion["domains"]):
+        np.testing.assert_allclose(again[ds.name]["q"], np.asarray(dom["knots"]["q"]), atol=1e-5)
+        np.testing.assert_allclose(again[ds.name]["bezier_reduced"], warm[ds.name]["bezier_reduced"], rtol=1e-3, atol=1e-4)
+
+
+def test_a_second_build_resumes_and_rebuilds_only_what_is_missing(built, tmp_path):
+    out, index, _ = built
+    copy = tmp_path / "library"
+    shutil.copytree(out, copy)
+    lines = []
+    again = library.build([("chair-to-stand", Settings())], copy, jobs=1, heights=HEIGHTS, knots=KNOTS, log=lines.append)
+    assert all("done" in line for line in lines), lines
+    assert [c["sha256"] for c in again["cells"]] == [c["sha256"] for c in index["cells"]]
+    # an interrupted build: one cell's file lost
+    (copy / index["cells"][1]["file"]).unlink()
+    lines = []
+    library.build([("chair-to-stand", Settings())], copy, jobs=1, heights=HEIGHTS, knots=KNOTS, log=lines.append)
+    assert "done" in lines[0] and "Solve_Succeeded" in lines[1], lines
+    # other margins are another library: nothing of this one is reused
+    cell = library.Cell("chair-to-stand", "nominal", 0.60)
+    same = library.settings_key(Settings(), KNOTS)
+    assert library.done_record(out, cell, same, index) is not None
+    other = library.settings_key(Settings(joint_margin=0.01), KNOTS)
+    assert library.done_record(out, cell, other, index) is None
+
+
+def test_the_command_refuses_bad_arguments_before_solving(tmp_path, capsys):
+    from exo_traj.__main__ import main
+
+    assert main(["library", "--out", str(tmp_path), "--chair-height", "0.5", "--chair-height", "0.55"]) == 1
+    assert "root" in capsys.readouterr().err
+    assert main(["library", "--out", str(tmp_path), "--jobs", "0"]) == 1
+    assert "--jobs 0" in capsys.readouterr().err
+    assert main(["library", "--out", str(tmp_path), "--user", "user9"]) == 1
+    assert "unknown user" in capsys.readouterr().err
+    assert main(["library", "--out", str(tmp_path), "--joint-margin", "7"]) == 1
+    assert "--joint-margin" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("motion", ["chair-to-stand", "chair-to-crouch-to-stand"])
+def test_the_committed_nominal_motions_are_the_librarys_nominal_root_cells(motion):
+    index = library.read_index()
+    cell = library.Cell(motion, "nominal", library.ROOT_HEIGHT)
+    record = next(c for c in index["cells"] if c["file"] == cell.file)
+    assert record["status"] == "solved"
+    committed = ROOT / "trajectories" / f"{motion.replace('-', '_')}.mcap"
+    assert committed.read_bytes() == (library.LIBRARY_DIR / cell.file).read_bytes()
+    assert index["settings"] == library.settings_key(Settings(), None)
