@@ -206,8 +206,10 @@ def test_bad_arguments_raise_the_right_exceptions(tmp_path):
         exo.simulate(motion_file=tmp_path / "bad.mcap")
     with pytest.raises(ValueError):
         exo.Motion.nominal("chair-to-sky")
-    with pytest.raises(exo.SimulationError, match="seated pose"):
+    with pytest.raises(exo.SimulationError, match="outside the library"):
         exo.simulate(chair_height=1.1, duration=0.01)
+    with pytest.raises(exo.SimulationError, match="seated pose"):
+        exo.simulate(chair_height=1.1, duration=0.01, motion_file=ROOT / "trajectories" / "chair_to_stand.mcap")
 
     motion, model = exo.Motion.nominal(), exo.Model.nominal()
     with pytest.raises(TypeError, match="nope"):

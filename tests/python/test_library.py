@@ -37,6 +37,11 @@ def test_caps_follow_the_comfort_figure_and_the_floor():
     assert library.caps_for(None) == [25.5]
 
 
+def test_the_initial_knee_is_table_12s_up_to_the_root_and_free_above():
+    assert library.initial_knee_min(0.45) is None and library.initial_knee_min(0.60) is None
+    assert library.initial_knee_min(0.65) == pytest.approx(np.radians(15))
+
+
 def test_cell_files_are_named_by_motion_user_and_millimetres():
     assert library.Cell("chair-to-crouch-to-stand", "user1", 0.45).file == "chair_to_crouch_to_stand/user1_450mm.mcap"
 
@@ -81,7 +86,7 @@ def test_a_file_reads_back_as_the_warm_start_it_was_solved_from(built):
     motion = motion_file.read_motion(out / index["cells"][1]["file"])
     stage = library._stage_from_file(library.motions.chair_to_stand(KNOTS), Settings(user_force_cap_n=25.5), out / index["cells"][0]["file"])
     warm = library.out_from_motion(stage.problem, motion)
-    stage.problem.set_cell(0.65, index["cells"][1]["user_force_cap_hand_n"] or stage.problem.user_weight)
+    stage.problem.set_cell(0.65, index["cells"][1]["user_force_cap_hand_n"] or stage.problem.user_weight, library.initial_knee_min(0.65))
     for ds, dom in zip(stage.problem.spec.domains, motion["domains"]):
         np.testing.assert_allclose(warm[ds.name]["reduced"][0], np.asarray(dom["knots"]["q"])[library.REDUCED], atol=0)
     # solved again from it, the NLP stays at the file's optimum (to IPOPT's tolerance, 1e-6:
