@@ -85,3 +85,20 @@ fn a_chair_outside_the_library_is_refused_and_a_pinned_file_has_no_plan() {
     let (_, s) = stand(&named).expect("with the controller's user");
     assert_eq!(s.plan.map(|p| p.controller_user), Some("user2".into()));
 }
+
+#[test]
+fn the_crouch_shift_runs_its_planned_duration_on_a_high_chair() {
+    // At 0.70 m the crouch's ZMP is inside SP_feet_opt from lift-off on: stand 1 must still run
+    // the standing shift to its end (it ended after one tick and the run fell, 2026-12-19).
+    let scenario =
+        Scenario { motion: MotionChoice::ChairToCrouchToStand, chair_height: Some(0.70), ..Scenario::default() };
+    let (run, s) = stand(&scenario).expect("run");
+    let shift = run.motion.domain("standing_shift").expect("the shift").duration;
+    let stand1 = s.domains.iter().find(|d| d.name == "stand1").expect("stand 1");
+    assert!(
+        (stand1.end - stand1.start - shift).abs() < 2e-3,
+        "stand 1 {:.3} s, the shift {shift:.3} s",
+        stand1.end - stand1.start
+    );
+    assert!(s.success, "{:?}", s.failures);
+}

@@ -6,9 +6,11 @@
 //! - a domain with guard `chair_fz_zero` is **sitting**; it ends when the chair carries at most
 //!   [`ControllerSettings::chair_share_max`] (25 %) of the total weight and t_bez >= 1;
 //! - a domain with guard `zmp_in_feet_polygon` (the crouch's standing shift) is **stand 1**; it
-//!   ends when the ZMP is inside SP_feet_opt (the guard as the optimisation states it), or at the latest at t_bez = 1 (its Bezier ends
-//!   there; the optimal motion meets the guard exactly then, on the polygon's edge, and holding a
-//!   finished curve would stop the motion dead);
+//!   ends at t_bez = 1, where the optimisation states its guard (the ZMP inside SP_feet_opt at
+//!   the domain's last knot). Its ZMP may be inside that polygon long before: on the library's
+//!   high chairs it is from lift-off on, and ending the shift there (the guard as a first
+//!   crossing) started the standing extend's Bezier from the shift's first state, a fall on
+//!   every crouch cell from 0.67 m;
 //! - the last domain (guard `end`) is **stand 2** with the ZMP in the feet polygon; if its own polygon
 //!   is SP_both_opt (the chair-to-stand's standing domain) it is first **stand 1** with that
 //!   polygon until the ZMP is inside SP_feet_opt, then stand 2 on the same virtual constraints
@@ -424,11 +426,13 @@ impl Controller {
         let phase = s.ctrl.phase(t).unwrap_or(0.0) + PHASE_TOLERANCE;
         match s.exit {
             Exit::ChairUnloaded => chair <= self.settings.chair_share_max * self.weight && phase >= 1.0,
-            Exit::ZmpInFeet => {
+            // The chair-to-stand's stand 1 (the next stage continues its Bezier) ends on the
+            // ZMP alone; the crouch's shift at its Bezier's end (module docs).
+            Exit::ZmpInFeet if self.next_continues() => {
                 let z = self.command.zmp;
-                let inside = z.iter().all(|v| v.is_finite()) && self.feet.violation(z) <= 0.0;
-                inside || (!self.next_continues() && phase >= 1.0)
+                z.iter().all(|v| v.is_finite()) && self.feet.violation(z) <= 0.0
             }
+            Exit::ZmpInFeet => phase >= 1.0,
             Exit::Phase => phase >= self.settings.stop_phase,
         }
     }
