@@ -86,16 +86,13 @@ def test_a_file_reads_back_as_the_warm_start_it_was_solved_from(built):
     motion = motion_file.read_motion(out / index["cells"][1]["file"])
     stage = library._stage_from_file(library.motions.chair_to_stand(KNOTS), Settings(user_force_cap_n=25.5), out / index["cells"][0]["file"])
     warm = library.out_from_motion(stage.problem, motion)
-    stage.problem.set_cell(0.65, index["cells"][1]["user_force_cap_hand_n"] or stage.problem.user_weight, library.initial_knee_min(0.65))
     for ds, dom in zip(stage.problem.spec.domains, motion["domains"]):
         np.testing.assert_allclose(warm[ds.name]["reduced"][0], np.asarray(dom["knots"]["q"])[library.REDUCED], atol=0)
-    # solved again from it, the NLP stays at the file's optimum (to IPOPT's tolerance, 1e-6:
-    # the knots to 1e-5, the Bezier coefficients, of order 1-5 and less well determined by the
-    # degenerate optimum, to 1e-3 relative)
-    again = stage.solve(warm)
-    for ds, dom in zip(stage.problem.spec.domains, motion["domains"]):
-        np.testing.assert_allclose(again[ds.name]["q"], np.asarray(dom["knots"]["q"]), atol=1e-5)
-        np.testing.assert_allclose(again[ds.name]["bezier_reduced"], warm[ds.name]["bezier_reduced"], rtol=1e-3, atol=1e-4)
+        _, u_r = library.bezier_stage.output_rows(dom["virtual_constraints"]["h0"])
+        np.testing.assert_allclose(u_r @ warm[ds.name]["bezier_reduced"], dom["bezier"]["coefficients"], atol=1e-9)
+        assert warm[ds.name]["T"] == dom["duration"]
+    assert warm["chair_x"] == motion["chair_point_m"][0] and warm["feet"]["width"] == 2 * motion["feet"]["l_sole_m"][1]
+    # (solving from it is the resume test's rebuild of a lost cell, below)
 
 
 def test_a_second_build_resumes_and_rebuilds_only_what_is_missing(built, tmp_path):
@@ -111,6 +108,10 @@ def test_a_second_build_resumes_and_rebuilds_only_what_is_missing(built, tmp_pat
     lines = []
     library.build([("chair-to-stand", Settings())], copy, jobs=1, heights=HEIGHTS, knots=KNOTS, log=lines.append)
     assert "done" in lines[0] and "Solve_Succeeded" in lines[1], lines
+    # rebuilt from the root's file (no duals), the cell is the same optimum to IPOPT's tolerance
+    first, rebuilt = (motion_file.read_motion(d / index["cells"][1]["file"]) for d in (out, copy))
+    for a, b in zip(first["domains"], rebuilt["domains"]):
+        np.testing.assert_allclose(np.asarray(b["knots"]["q"]), np.asarray(a["knots"]["q"]), atol=1e-4)
     # other margins are another library: nothing of this one is reused
     cell = library.Cell("chair-to-stand", "nominal", 0.60)
     same = library.settings_key(Settings(), KNOTS)

@@ -321,8 +321,9 @@ def _solve_root(spec, settings: Settings, caps: list[float], knee0: float | None
 
 
 WARM_MAX_ITER = 1000
-"""IPOPT's iteration limit on a warm-started cell (a cold solve has 3000): the cells that
-solve take 15-45 iterations; an infeasible one should not take minutes to say so."""
+"""IPOPT's iteration limit on a Bezier-stage solve of the library (a cold first stage has
+3000): the committed cells took 9-43 iterations (95 once); an infeasible one should not take
+minutes to say so."""
 
 
 def _solve_cell(stage, h: float, caps: list[float], warm: dict, knee0: float | None):

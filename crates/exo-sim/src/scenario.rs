@@ -316,7 +316,7 @@ impl Default for Scenario {
 }
 
 impl Scenario {
-    /// The user a controller fitted to a Table 1 user: `nominal|user1|user2|user3`.
+    /// Parses the user a controller is fitted to: `nominal|user1|user2|user3`.
     pub fn parse_controller_user(s: &str) -> Result<String, ScenarioError> {
         match s {
             "nominal" | "user1" | "user2" | "user3" => Ok(s.to_string()),

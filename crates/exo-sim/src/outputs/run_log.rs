@@ -146,9 +146,17 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), OutputError> {
         crate::scenario::UserChoice::Named(n) => n.clone(),
         crate::scenario::UserChoice::Path(_) => urdf.clone(),
     };
+    // The motion tracked: the pinned file, or the library cells and their weights.
+    let motion_file = match (&run.scenario.motion_file, &run.plan) {
+        (Some(f), _) => relative_to(f, root),
+        (None, Some(p)) => {
+            p.cells.iter().map(|c| format!("{} x {:.3}", c.file, c.weight)).collect::<Vec<_>>().join(" + ")
+        }
+        (None, None) => run.scenario.motion.file().to_string(),
+    };
     let fields = [
         ("motion", run.scenario.motion.name().to_string()),
-        ("motion_file", run.scenario.motion.file().to_string()),
+        ("motion_file", motion_file),
         ("user", user),
         ("chair_height_m", format!("{}", run.chair_height)),
         ("urdf", urdf),
