@@ -131,6 +131,8 @@ def test_the_command_refuses_bad_arguments_before_solving(tmp_path, capsys):
     assert "unknown user" in capsys.readouterr().err
     assert main(["library", "--out", str(tmp_path), "--joint-margin", "7"]) == 1
     assert "--joint-margin" in capsys.readouterr().err
+    assert main(["optimise", "chair-to-stand", "--out", str(tmp_path / "m.mcap"), "--torque-share", "0.3"]) == 1
+    assert "--torque-share 0.3 is outside 0.5-1" in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
 
 

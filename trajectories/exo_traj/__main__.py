@@ -87,13 +87,22 @@ def _margins(settings: Settings, args) -> str | None:
     return None
 
 
-def optimise(args) -> int:
-    settings = _settings("optimise", args.user, [args.chair_height])
+def _settings_with_margins(command: str, user: str, chair_heights, args) -> Settings | None:
+    """`_settings` with the margin options applied; None, with the message on stderr, if
+    either is bad."""
+    settings = _settings(command, user, chair_heights)
     if settings is None:
-        return 1
+        return None
     error = _margins(settings, args)
     if error is not None:
-        print(f"optimise: {error}", file=sys.stderr)
+        print(f"{command}: {error}", file=sys.stderr)
+        return None
+    return settings
+
+
+def optimise(args) -> int:
+    settings = _settings_with_margins("optimise", args.user, [args.chair_height], args)
+    if settings is None:
         return 1
     build = motions.MOTIONS[args.motion]
     spec = build(args.knots) if args.knots else build()
@@ -197,12 +206,8 @@ def build_library(args) -> int:
         return 1
     chains = []
     for user in users:
-        settings = _settings("library", user, heights)
+        settings = _settings_with_margins("library", user, heights, args)
         if settings is None:
-            return 1
-        error = _margins(settings, args)
-        if error is not None:
-            print(f"library: {error}", file=sys.stderr)
             return 1
         chains += [(m, settings) for m in (args.motion or sorted(motions.MOTIONS))]
     t0 = time.perf_counter()
