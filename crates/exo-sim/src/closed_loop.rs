@@ -237,25 +237,27 @@ pub fn simulate(
     } else {
         first.q.to_vec()
     };
-    let mut ideal = Plant::new(plant_model.clone(), plant_settings)?;
-    ideal.set_state(&q0, &[0.0; 18], 0.0)?;
-    ideal.set_contacts(ContactSet::Sitting)?;
-    let fr = plant_settings.friction;
-    let rapier_settings = RapierSettings {
-        dt: plant_settings.dt,
-        mu_feet: fr.mu_feet,
-        mu_chair: fr.mu_chair,
-        chair_height,
-        // The seat's front edge 0.2 m ahead of the optimisation's chair point.
-        seat_front_x: seat_motion.meta.chair_point_m[0] + 0.2,
-        ..settings.rapier
-    };
-    let mut rapier = match settings.plant_kind {
-        PlantKind::Ideal => None,
+    let mut plant = match settings.plant_kind {
+        PlantKind::Ideal => {
+            let mut plant = Plant::new(plant_model.clone(), plant_settings)?;
+            plant.set_state(&q0, &[0.0; 18], 0.0)?;
+            plant.set_contacts(ContactSet::Sitting)?;
+            BuiltPlant::Ideal(Box::new(plant))
+        }
         PlantKind::Rapier => {
+            let fr = plant_settings.friction;
+            let rapier_settings = RapierSettings {
+                dt: plant_settings.dt,
+                mu_feet: fr.mu_feet,
+                mu_chair: fr.mu_chair,
+                chair_height,
+                // The seat's front edge 0.2 m ahead of the optimisation's chair point.
+                seat_front_x: seat_motion.meta.chair_point_m[0] + 0.2,
+                ..settings.rapier
+            };
             let mut plant = RapierPlant::new(&plant_model, rapier_settings)?;
             plant.set_state(&q0, &[0.0; 18], 0.0)?;
-            Some(RapierLoop::new(plant, &plant_model)?)
+            BuiltPlant::Rapier(Box::new(RapierLoop::new(plant, &plant_model)?))
         }
     };
 
@@ -271,9 +273,9 @@ pub fn simulate(
             let urdf = plan::controller_urdf(root, &user);
             let model = load_model(&urdf)?;
             let mut first_read = SensorPath::new(&plant_model, scenario.faults)?;
-            let frame = match rapier.as_mut() {
-                Some(r) => first_read.read(r, &plant_model)?,
-                None => first_read.read(&mut ideal, &plant_model)?,
+            let frame = match &mut plant {
+                BuiltPlant::Ideal(p) => first_read.read(p.as_mut(), &plant_model)?,
+                BuiltPlant::Rapier(r) => first_read.read(r.as_mut(), &plant_model)?,
             };
             let estimate = exo_control::chair_estimate::chair_height(&model, &mut Data::new(&model), &frame.q)?;
             let (m, p) = plan::controller_motion(&lib, scenario, estimate, chair_height, seat_cells)?;
@@ -299,9 +301,9 @@ pub fn simulate(
         perturbation,
         ticks,
     };
-    let done = match rapier {
-        None => run_loop(ideal, &plant_model, parts, progress),
-        Some(r) => run_loop(r, &plant_model, parts, progress),
+    let done = match plant {
+        BuiltPlant::Ideal(p) => run_loop(*p, &plant_model, parts, progress),
+        BuiltPlant::Rapier(r) => run_loop(*r, &plant_model, parts, progress),
     };
     Ok(Run {
         scenario: scenario.clone(),
@@ -320,6 +322,13 @@ pub fn simulate(
         first_fault: done.first_fault,
         plan: library_plan,
     })
+}
+
+/// The plant of a run, of the kind its settings ask for.
+enum BuiltPlant {
+    // Boxed: both hold their fixed-size buffers inline (10-22 kB).
+    Ideal(Box<Plant>),
+    Rapier(Box<RapierLoop>),
 }
 
 /// What a run's loop is made of besides the plant.

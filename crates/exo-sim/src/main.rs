@@ -253,6 +253,18 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     Ok(summary.success)
 }
 
+/// The progress bar of a batch of runs (`robustness`, `envelope`): done of total.
+fn runs_bar(message: &'static str) -> Result<indicatif::ProgressBar, String> {
+    let bar = indicatif::ProgressBar::new(1);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
+            .map_err(|e| e.to_string())?
+            .progress_chars("=> "),
+    );
+    bar.set_message(message);
+    Ok(bar)
+}
+
 /// Runs the robustness study; Ok(true): it ran (its cases' verdicts are results, not errors).
 fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     use exo_sim::robustness::{self, cases::Selection, StudyOptions};
@@ -265,13 +277,7 @@ fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     if let Some(m) = args.motion {
         options.motions = vec![m];
     }
-    let bar = indicatif::ProgressBar::new(1);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
-            .map_err(|e| e.to_string())?
-            .progress_chars("=> "),
-    );
-    bar.set_message("robustness");
+    let bar = runs_bar("robustness")?;
     let study = robustness::run(&root, &options, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
@@ -311,13 +317,7 @@ fn envelope(args: EnvelopeArgs) -> Result<bool, String> {
     if let Some(u) = args.user {
         options.users = vec![u];
     }
-    let bar = indicatif::ProgressBar::new(1);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs ({elapsed})")
-            .map_err(|e| e.to_string())?
-            .progress_chars("=> "),
-    );
-    bar.set_message("envelope");
+    let bar = runs_bar("envelope")?;
     let env = envelope::run(&root, &options, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
