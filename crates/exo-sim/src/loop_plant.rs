@@ -135,12 +135,16 @@ impl LoopPlant for Plant {
     }
 }
 
-/// The rapier plant with the run's bookkeeping: the feet's anchors, the slip record.
+/// The rapier plant with the run's bookkeeping: the feet's anchors, the slip record. Its first
+/// tick first brings the contacts to rest under that tick's inputs
+/// ([`RapierPlant::preload`]): the run starts from a person seated at rest.
 pub struct RapierLoop {
     /// The plant.
     pub plant: RapierPlant,
     anchors: [Vector3<f64>; 2],
     slip: Slip,
+    /// The contacts still to be brought to rest under the first tick's inputs.
+    preload: bool,
 }
 
 impl RapierLoop {
@@ -152,7 +156,7 @@ impl RapierLoop {
             let id = model.frame_id(name).ok_or(crate::plant::BuildError::MissingFrame(name))?;
             *a = exo_dynamics::frame_placement(model, &mut data, plant.q(), id)?.translation;
         }
-        Ok(RapierLoop { plant, anchors, slip: Slip::default() })
+        Ok(RapierLoop { plant, anchors, slip: Slip::default(), preload: true })
     }
 }
 
@@ -178,6 +182,10 @@ impl LoopPlant for RapierLoop {
     fn tick(&mut self, inputs: &Inputs<'_>) -> Result<TickEnd, SimError> {
         let v0: [f64; 18] = std::array::from_fn(|i| self.plant.v().get(i).copied().unwrap_or(0.0));
         let dt = self.dt();
+        if std::mem::take(&mut self.preload) {
+            let steps = self.plant.settings().contact_preload_steps;
+            self.plant.preload(inputs, steps)?;
+        }
         let seated = self.plant.touching().seat;
         let r = self.plant.step(inputs)?;
         let mut qdd = [0.0; 18];

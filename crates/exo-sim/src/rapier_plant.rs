@@ -318,6 +318,22 @@ impl RapierPlant {
         Ok(RapierStepReport { t: t_end, touching: self.touching, events, penetration: self.penetration })
     }
 
+    /// Brings the contacts to rest at the current state under `inputs` without moving it:
+    /// `steps` engine steps, each from the same q, v and t, so that rapier's contact solver
+    /// warm-starts from the last step's impulses and its impulses converge to the ones that
+    /// hold this state. A state set by [`RapierPlant::set_state`] starts from zero impulses,
+    /// which ring through the first ticks (up to 2 N m of sole torsion on a seated start);
+    /// a person already seated in the exoskeleton has settled contacts. The slip distances and
+    /// the last tick's wrenches are those of the state set, not of these steps.
+    pub fn preload(&mut self, inputs: &Inputs<'_>, steps: usize) -> Result<(), RapierError> {
+        let (q, v, t) = (self.q, self.v, self.t);
+        for _ in 0..steps {
+            self.step(inputs)?;
+            self.set_state(&q, &v, t)?;
+        }
+        Ok(())
+    }
+
     /// The sensors at the current state: joint encoders, the IMU (`imu` frame), the foot force
     /// sensors from the last tick's mean contact wrenches (Fz, Mx, My about the sole centre in
     /// sole axes, split over the four corners as the ideal plant does) and the seat's vertical

@@ -10,7 +10,7 @@ use rapier_common::{model, plant};
 #[test]
 fn bad_settings_name_the_field() {
     let model = model();
-    let cases: [(RapierSettings, &str); 9] = [
+    let cases: [(RapierSettings, &str); 10] = [
         (RapierSettings { dt: 0.0, ..Default::default() }, "dt"),
         (RapierSettings { dt: f64::NAN, ..Default::default() }, "dt"),
         (RapierSettings { substeps: 0, ..Default::default() }, "substeps"),
@@ -18,6 +18,7 @@ fn bad_settings_name_the_field() {
         (RapierSettings { mu_feet: -0.1, ..Default::default() }, "mu_feet"),
         (RapierSettings { mu_chair: f64::INFINITY, ..Default::default() }, "mu_chair"),
         (RapierSettings { chair_height: -1.0, ..Default::default() }, "chair_height"),
+        (RapierSettings { contact_preload_steps: 1_000_000, ..Default::default() }, "contact_preload_steps"),
         (RapierSettings { gravity: Some([0.0, f64::NAN, -9.81]), ..Default::default() }, "gravity"),
         (RapierSettings { contact_frequency: 0.0, ..Default::default() }, "contact_frequency"),
     ];

@@ -9,6 +9,7 @@ use exo_sim::loop_plant::PlantKind;
 use exo_sim::metrics::{summarize, Summary};
 use exo_sim::outputs::comparison::Comparison;
 use exo_sim::plant::Friction;
+use exo_sim::rapier_plant::RapierSettings;
 use exo_sim::scenario::{MotionChoice, Scenario};
 
 fn root() -> PathBuf {
@@ -83,4 +84,31 @@ fn a_chair_the_ideal_plant_says_slips_slips_on_rapier() {
     assert!(excess(low) > 30.0 && excess(nominal) <= 0.0);
     let (s_low, s_nominal) = (slid(low), slid(nominal));
     assert!(s_low > 5e-3 && s_nominal < 1e-3, "seat slip {s_low} m at mu {low}, {s_nominal} m at {nominal}");
+}
+
+/// The nominal user on a 0.50 m chair (a library cell), chair-to-stand, for `duration` s.
+fn low_chair(plant_kind: PlantKind, preload: usize, duration: Option<f64>) -> Run {
+    let mut settings = RunSettings { plant_kind, ..RunSettings::default() };
+    settings.rapier.contact_preload_steps = preload;
+    let scenario = Scenario { chair_height: Some(0.50), duration, ..Scenario::default() };
+    simulate(&root(), &scenario, &settings, &mut |_| {}).expect("run")
+}
+
+#[test]
+fn a_seated_start_on_preloaded_contacts_follows_the_ideal_plant_and_stands_up() {
+    // The first 10 ticks' sole wrenches against the ideal plant's: from zero contact impulses
+    // rapier's contacts ring (the sole torsion then left eq. 11's cone by 1.4 N m, failing the
+    // run); preloaded, they start where the ideal plant's are.
+    let ideal = low_chair(PlantKind::Ideal, 0, Some(0.01));
+    let gap = |preload| {
+        let r = low_chair(PlantKind::Rapier, preload, Some(0.01));
+        let pairs = r.samples.iter().zip(&ideal.samples);
+        pairs.flat_map(|(a, b)| (0..12).map(move |i| (a.gamma[i] - b.gamma[i]).abs())).fold(0.0, f64::max)
+    };
+    let (cold, warm) = (gap(0), gap(20));
+    println!("first 10 ticks, largest sole wrench gap to the ideal plant: cold {cold:.2}, preloaded {warm:.2} (N, N m)");
+    assert!(warm < 3.0 && cold > 2.0 * warm, "cold {cold}, preloaded {warm}");
+    let s = summary(&low_chair(PlantKind::Rapier, RapierSettings::default().contact_preload_steps, None));
+    assert!(s.success, "{:?}", s.failures);
+    assert!(s.violations.torsion_feet_nm <= 0.0, "{}", s.violations.torsion_feet_nm);
 }

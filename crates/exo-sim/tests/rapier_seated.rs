@@ -48,3 +48,18 @@ fn seated_pose_rests_on_seat_and_feet() {
     assert!(drift < 2e-3, "the base moved {drift} m");
     assert!(plant.slip_distance()[2] < 1e-3);
 }
+
+#[test]
+fn the_contact_preload_leaves_the_state_where_it_was_set() {
+    let model = model();
+    let (q0, chair_height) = seated_knot();
+    let (u_ff, _) = holding_torques(&model, &q0, ContactSet::Sitting);
+    let mut plant = plant(&model, RapierSettings { chair_height, ..RapierSettings::default() });
+    plant.set_state(&q0, &[0.0; 18], 0.25).unwrap();
+    plant.preload(&Inputs::new(&u_ff, &[0.0; 3]), 20).unwrap();
+    assert_eq!((plant.q(), plant.v(), plant.t()), (&q0[..], &[0.0; 18][..], 0.25));
+    assert_eq!(plant.slip_distance(), [0.0; 3]);
+    // A bad input is refused before any engine step.
+    assert!(plant.preload(&Inputs::new(&[f64::NAN; 12], &[0.0; 3]), 1).is_err());
+    assert_eq!(plant.q(), &q0[..]);
+}

@@ -47,6 +47,13 @@ pub struct RapierSettings {
     pub contact_frequency: f64,
     /// Damping ratio of those contacts. Default 10 (rapier's).
     pub contact_damping_ratio: f64,
+    /// Engine steps that bring the contacts to rest at the closed loop's initial state under
+    /// its first tick's inputs ([`super::RapierPlant::preload`]). Default 20: from zero
+    /// impulses a seated start rings through its first 4 ms (the sole torsion 1.4 N m past
+    /// eq. 11's cone on the nominal user at a 0.50 m chair); after 10, 20 or 50 steps the first
+    /// ticks' wrenches agree with each other within rapier's solver noise (0.3 N m, 2 N) and
+    /// with the ideal plant's. 0: no preload.
+    pub contact_preload_steps: usize,
 }
 
 /// Thickness of the sole boxes, m: the box's bottom face is the sole rectangle, its top is
@@ -79,6 +86,7 @@ impl Default for RapierSettings {
             tilt_threshold: 0.05,
             contact_frequency: 1000.0,
             contact_damping_ratio: 10.0,
+            contact_preload_steps: 20,
         }
     }
 }
@@ -119,6 +127,9 @@ impl RapierSettings {
         }
         if self.substeps == 0 || self.substeps > 100_000 {
             return bad("substeps", self.substeps as f64, "must be between 1 and 1e5");
+        }
+        if self.contact_preload_steps > 100_000 {
+            return bad("contact_preload_steps", self.contact_preload_steps as f64, "must be at most 1e5");
         }
         if self.solver_iterations == 0 || self.solver_iterations > 1_000 {
             return bad("solver_iterations", self.solver_iterations as f64, "must be between 1 and 1000");
