@@ -18,7 +18,13 @@ from exo_traj.transcription import Settings  # noqa: E402
 from conftest import COARSE_KNOTS  # noqa: E402
 
 KNOTS = COARSE_KNOTS["chair-to-stand"]
-HEIGHTS = (0.60, 0.65)
+HEIGHTS = (0.55, 0.60)  # below the root: no cell of a zero floor (whose first, failing try costs time)
+
+
+def root_and_other(index):
+    """The chain's root record and its other cell's."""
+    by_height = {c["chair_height_m"]: c for c in index["cells"]}
+    return by_height[0.60], by_height[0.55]
 
 
 def test_chains_start_at_the_root_and_walk_outwards():
@@ -35,6 +41,26 @@ def test_caps_follow_the_comfort_figure_and_the_floor():
     assert library.caps_for(22.0) == [25.5, pytest.approx(26.4)]
     assert library.caps_for(30.0) == [pytest.approx(36.0)]
     assert library.caps_for(None) == [25.5]
+    # a zero floor (the statics NLP leaves a few mN): no user force at all, else the comfort cap
+    assert library.caps_for(0.002) == [0.0, 25.5]
+    assert library.caps_for(0.27) == [25.5]
+
+
+def test_a_record_says_which_caps_were_tried():
+    assert library.caps_tried([0.0, 25.5], 0.0) == [0.0]
+    assert library.caps_tried([0.0, 25.5], 25.5) == [0.0, 25.5]
+    assert library.caps_tried([25.5, 26.4], None) == [25.5, 26.4, None]
+
+
+def test_a_zero_cap_bounds_the_force_and_leaves_the_quadratic_row_slack():
+    from exo_traj.transcription import HybridProblem
+
+    problem = HybridProblem(library.motions.chair_to_stand(KNOTS), Settings())
+    value = problem.opti.value
+    assert value(problem._user_force_max) == 1.0 and value(problem._user_force_cap) == 25.5
+    problem.set_cell(0.70, 0.0)
+    assert value(problem._user_force_max) == 0.0 and value(problem._user_force_cap) == pytest.approx(problem.user_weight / 2)
+    assert problem.s.user_force_cap_n == 0.0
 
 
 def test_the_initial_knee_is_table_12s_up_to_the_root_and_free_above():
@@ -63,28 +89,29 @@ def test_every_cell_is_solved_and_indexed(built):
         assert (out / c["file"]).is_file()
         assert c["peak_user_force_hand_n"] <= (c["user_force_cap_hand_n"] or np.inf) * (1 + 1e-6)
         assert c["duration_s"] > 0 and c["max_abs_pitch_acc_deg_s2"] > 0
-    root, above = index["cells"]
-    assert root["warm_start_from_m"] is None and above["warm_start_from_m"] == 0.60
+    root, other = root_and_other(index)
+    assert root["warm_start_from_m"] is None and other["warm_start_from_m"] == 0.60
     assert not (out / ".journal").exists()
 
 
 def test_the_cells_share_the_roots_outputs_and_sit_at_their_heights(built):
     out, index, _ = built
-    root, above = (motion_file.read_motion(out / c["file"]) for c in index["cells"])
-    assert above["chair_height_m"] == 0.65 and above["chair_point_m"][2] == pytest.approx(0.65)
-    for a, b in zip(root["domains"], above["domains"]):
+    root, other = (motion_file.read_motion(out / c["file"]) for c in root_and_other(index))
+    assert other["chair_height_m"] == 0.55 and other["chair_point_m"][2] == pytest.approx(0.55)
+    for a, b in zip(root["domains"], other["domains"]):
         assert a["name"] == b["name"]
         np.testing.assert_array_equal(a["virtual_constraints"]["h0"], b["virtual_constraints"]["h0"])
         # the metrics are the design's on this cell's own knots
         assert a["virtual_constraints"]["metrics"]["cond_M_max"] != b["virtual_constraints"]["metrics"]["cond_M_max"]
-    sit_root, sit_above = root["domains"][0]["knots"]["q"], above["domains"][0]["knots"]["q"]
-    assert not np.allclose(sit_root, sit_above)
+    sit_root, sit_other = root["domains"][0]["knots"]["q"], other["domains"][0]["knots"]["q"]
+    assert not np.allclose(sit_root, sit_other)
 
 
 def test_a_file_reads_back_as_the_warm_start_it_was_solved_from(built):
     out, index, _ = built
-    motion = motion_file.read_motion(out / index["cells"][1]["file"])
-    stage = library._stage_from_file(library.motions.chair_to_stand(KNOTS), Settings(user_force_cap_n=25.5), out / index["cells"][0]["file"])
+    root, other = root_and_other(index)
+    motion = motion_file.read_motion(out / other["file"])
+    stage = library._stage_from_file(library.motions.chair_to_stand(KNOTS), Settings(user_force_cap_n=25.5), out / root["file"])
     warm = library.out_from_motion(stage.problem, motion)
     for ds, dom in zip(stage.problem.spec.domains, motion["domains"]):
         np.testing.assert_allclose(warm[ds.name]["reduced"][0], np.asarray(dom["knots"]["q"])[library.REDUCED], atol=0)
@@ -104,12 +131,13 @@ def test_a_second_build_resumes_and_rebuilds_only_what_is_missing(built, tmp_pat
     assert all("done" in line for line in lines), lines
     assert [c["sha256"] for c in again["cells"]] == [c["sha256"] for c in index["cells"]]
     # an interrupted build: one cell's file lost
-    (copy / index["cells"][1]["file"]).unlink()
+    _, other = root_and_other(index)
+    (copy / other["file"]).unlink()
     lines = []
     library.build([("chair-to-stand", Settings())], copy, jobs=1, heights=HEIGHTS, knots=KNOTS, log=lines.append)
     assert "done" in lines[0] and "Solve_Succeeded" in lines[1], lines
     # rebuilt from the root's file (no duals), the cell is the same optimum to IPOPT's tolerance
-    first, rebuilt = (motion_file.read_motion(d / index["cells"][1]["file"]) for d in (out, copy))
+    first, rebuilt = (motion_file.read_motion(d / other["file"]) for d in (out, copy))
     for a, b in zip(first["domains"], rebuilt["domains"]):
         np.testing.assert_allclose(np.asarray(b["knots"]["q"]), np.asarray(a["knots"]["q"]), atol=1e-4)
     # other margins are another library: nothing of this one is reused
@@ -118,6 +146,9 @@ def test_a_second_build_resumes_and_rebuilds_only_what_is_missing(built, tmp_pat
     assert library.done_record(out, cell, same, index) is not None
     other = library.settings_key(Settings(joint_margin=0.01), KNOTS)
     assert library.done_record(out, cell, other, index) is None
+    # a cell solved under another cap rule (here: as if its floor had been zero) is built again
+    moved = {**index, "cells": [{**c, "floor_hand_n": 0.0} for c in index["cells"]]}
+    assert library.done_record(out, cell, same, moved) is None
 
 
 def test_the_command_refuses_bad_arguments_before_solving(tmp_path, capsys):
@@ -145,3 +176,14 @@ def test_the_committed_nominal_motions_are_the_librarys_nominal_root_cells(motio
     committed = ROOT / "trajectories" / f"{motion.replace('-', '_')}.mcap"
     assert committed.read_bytes() == (library.LIBRARY_DIR / cell.file).read_bytes()
     assert index["settings"] == library.settings_key(Settings(), None)
+
+
+def test_the_committed_cells_under_a_zero_cap_plan_no_user_force():
+    index = library.read_index()
+    zero = [c for c in index["cells"] if c["status"] == "solved" and c["user_force_cap_hand_n"] == 0.0]
+    assert zero, "no committed cell plans without the user"
+    for c in zero:
+        assert c["floor_hand_n"] < library.ZERO_FLOOR_N and c["caps_tried"] == [0.0]
+        motion = motion_file.read_motion(library.LIBRARY_DIR / c["file"])
+        peak = max(float(np.max(np.abs(d["knots"]["zeta_world"]))) for d in motion["domains"])
+        assert peak < 1e-6, (c["file"], peak)

@@ -8,10 +8,13 @@ stage); every other height is the same Bezier-stage NLP posed at that height
 chain share the root's virtual constraints, so a controller can interpolate neighbouring
 cells (their Bezier coefficients, durations, u* and zeta* on the same outputs).
 
-Each hand's force is capped at the paper's comfort figure, 25.5 N (Sec. V), where the
-physical floor with the motion's margins (statics.py) is below it; where it is not, or where
-IPOPT fails under that cap, at FLOOR_FACTOR times the floor; a cell that fails under every
-cap is solved under Table 10's bound alone, and its record says which cap held (None: none).
+Where the physical floor with the motion's margins (statics.py) is zero, the cell plans no
+user force at all (the exoskeleton stands its user up alone, and a user who does not push
+changes nothing), else the comfort cap. Elsewhere each hand's force is capped at the paper's
+comfort figure, 25.5 N (Sec. V), where the floor is below it; where it is not, or where IPOPT
+fails under that cap, at FLOOR_FACTOR times the floor; a cell that fails under every cap is
+solved under Table 10's bound alone. Its record says which caps were tried and which held
+(None: none).
 Chains run on `jobs` local processes; a cell's record is journalled as soon as its file is
 written, so an interrupted build resumes where it stopped.
 """
@@ -44,6 +47,9 @@ COMFORT_CAP_N = 25.5
 """Sec. V: the paper's motions keep each hand's force below 25.5 N."""
 FLOOR_FACTOR = 1.2
 """Where the floor exceeds the comfort cap, each hand may use this much more than the floor."""
+ZERO_FLOOR_N = 0.1
+"""A floor below this (a hand, N) is zero: the statics NLP's tolerance leaves 0.002-0.003 N
+where the exoskeleton can hold the lift-off alone; the smallest positive floor is 0.27 N."""
 ACTIVE_JOINT_RAD = math.radians(0.01)
 ACTIVE_SHARE = 1e-3
 
@@ -183,9 +189,12 @@ def initial_knee_min(h: float) -> float | None:
 
 def caps_for(floor_hand_n: float | None) -> list[float]:
     """The caps on each hand's force to try, in order, at a cell whose floor is
-    `floor_hand_n` (module docs): the comfort cap where the floor is below it, then
-    FLOOR_FACTOR times the floor where that is above the comfort cap."""
-    caps = [] if floor_hand_n is not None and floor_hand_n >= COMFORT_CAP_N else [COMFORT_CAP_N]
+    `floor_hand_n` (module docs): none at all where the floor is zero, the comfort cap where
+    the floor is below it, then FLOOR_FACTOR times the floor where that is above the comfort
+    cap."""
+    caps = [0.0] if floor_hand_n is not None and floor_hand_n < ZERO_FLOOR_N else []
+    if not (floor_hand_n is not None and floor_hand_n >= COMFORT_CAP_N):
+        caps.append(COMFORT_CAP_N)
     if floor_hand_n is not None and FLOOR_FACTOR * floor_hand_n > COMFORT_CAP_N:
         caps.append(FLOOR_FACTOR * floor_hand_n)
     return caps
@@ -209,7 +218,11 @@ def done_record(directory: Path, cell: Cell, key: dict, index: dict | None) -> d
         if rec.get("settings", key) != key:
             continue
         if rec["status"] != "solved":
-            return rec
+            return rec  # it failed under Table 10's bound alone, the loosest of any rule
+        # Solved under today's cap rule: the caps it tried are the rule's, up to the one that held.
+        tried, rule = rec.get("caps_tried"), caps_for(rec.get("floor_hand_n")) + [None]
+        if tried is None or tried != rule[: len(tried)] or tried[-1] != rec.get("user_force_cap_hand_n"):
+            continue
         if path.is_file() and _sha256(path) == rec["sha256"]:
             return rec
     return None
@@ -285,6 +298,7 @@ def build_chain(motion: str, user: str, settings: Settings, directory: Path, hei
                 solve_time_s=out["solve_time_s"],
                 build_time_s=time.perf_counter() - t0,
                 user_force_cap_hand_n=cap_used,
+                caps_tried=caps_tried(caps, cap_used),
                 **cell_summary(stage.problem, motion_dict),
             )
             log(f"{motion} {user} {h:.2f} m: {out['status']}, {out['iterations']} iterations, {rec['build_time_s']:.1f} s")
@@ -340,6 +354,11 @@ def _solve_cell(stage, h: float, caps: list[float], warm: dict, knee0: float | N
     return stage.solve(warm, max_iter=WARM_MAX_ITER), None
 
 
+def caps_tried(caps: list[float], cap_used: float | None) -> list:
+    """The caps `_solve_cell` tried, in order, to the one that held (None: Table 10's bound)."""
+    return caps[: caps.index(cap_used) + 1] if cap_used in caps else caps + [None]
+
+
 def _reason(err: Exception) -> str:
     """IPOPT's return status out of casadi's message, else the message's first line."""
     text = str(err)
@@ -377,6 +396,7 @@ def write_index(directory: Path, settings_keys: dict, records: list[dict], heigh
         "root_height_m": ROOT_HEIGHT,
         "comfort_cap_hand_n": COMFORT_CAP_N,
         "floor_factor": FLOOR_FACTOR,
+        "zero_floor_hand_n": ZERO_FLOOR_N,
         "settings": next(iter(settings_keys.values())),
         "cells": [{k: v for k, v in r.items() if k != "settings"} for r in cells],
     }

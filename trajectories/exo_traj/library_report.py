@@ -97,8 +97,9 @@ def section(directory: Path, plots_dir: Path, report_dir: Path) -> str:
         "",
         f"`{directory.name}/index.json`: {len(solved)} of {len(cells)} cells solved (both motions, "
         f"{len(index['heights_m'])} chair heights {index['heights_m'][0]:.2f}-{index['heights_m'][-1]:.2f} m, the Table 1 users), "
-        f"built by `python -m exo_traj library` (trajectories/README.md). Each hand's force is capped at "
-        f"{index['comfort_cap_hand_n']:g} N (Sec. V) where the floor with the margins allows it, else at "
+        f"built by `python -m exo_traj library` (trajectories/README.md). Where the floor with the margins is zero "
+        f"a cell is planned without user force (cap 0) if IPOPT solves it so; else each hand's force is capped at "
+        f"{index['comfort_cap_hand_n']:g} N (Sec. V) where the floor allows it, else at "
         f"{index['floor_factor']:g} x the floor; 'cap' is the cap that held (— : none). Warm-started cells' build "
         + (f"time: median {warm[len(warm) // 2]:.1f} s, max {warm[-1]:.1f} s." if warm else "time: none built warm."),
         "",

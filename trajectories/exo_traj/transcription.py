@@ -240,7 +240,8 @@ class HybridProblem:
         self._chair_height = o.parameter()
         o.set_value(self._chair_height, s.chair_height)
         self._user_force_cap = o.parameter()
-        o.set_value(self._user_force_cap, s.user_force_cap_n or 0.0)
+        self._user_force_max = o.parameter()  # each component's bound, user weights: 1, or 0 under a zero cap
+        self._set_cap(s.user_force_cap_n)
         self._knee0_min = o.parameter()
         o.set_value(self._knee0_min, np.radians(INITIAL_KNEE_DEG[0]))
         chair = cs.vertcat(self.chair_x, 0, self._chair_height)
@@ -326,9 +327,16 @@ class HybridProblem:
             raise ValueError("the user force cap can be changed, not added or removed: build the problem with one")
         self.opti.set_value(self._chair_height, chair_height)
         self.opti.set_value(self._knee0_min, np.radians(INITIAL_KNEE_DEG[0]) if initial_knee_min is None else initial_knee_min)
-        if user_force_cap_n is not None:
-            self.opti.set_value(self._user_force_cap, user_force_cap_n)
+        self._set_cap(user_force_cap_n)
         self.s = replace(self.s, chair_height=chair_height, user_force_cap_n=user_force_cap_n)
+
+    def _set_cap(self, cap: float | None) -> None:
+        """The cap parameters for `cap` N a hand. A zero cap bounds each component of the
+        force to zero (the cap's own quadratic row would have no interior at zero, which
+        IPOPT's barrier cannot hold) and leaves the quadratic row slack."""
+        zero = cap is not None and cap <= 0.0
+        self.opti.set_value(self._user_force_max, 0.0 if zero else 1.0)
+        self.opti.set_value(self._user_force_cap, self.user_weight / 2 if zero else (cap or 0.0))
 
     def _contact_position(self, qk, feet_l, chair, sitting):
         """eq. 2 at position level: the left sole flat at `feet_l` (and the chair point at
@@ -460,7 +468,7 @@ class HybridProblem:
             if zeta_zero:
                 o.subject_to(zr == 0)
             else:
-                o.subject_to(o.bounded(0, zr, 1))
+                o.subject_to(o.bounded(0, zr, self._user_force_max))
                 if s.user_force_cap_n is not None:  # both hands: twice the cap, in user weights
                     o.subject_to(cs.sumsqr(zr) <= (2 * self._user_force_cap / self.user_weight) ** 2)
         # Friction (eq. 9-11) and unilaterality (eq. 7-8); the left foot stands for both.

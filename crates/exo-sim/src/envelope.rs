@@ -2,7 +2,8 @@
 //! library's grid) x Table 1 user x motion, on the ideal plant and on rapier, each run with the
 //! controller fitted to its user and choosing its library motion by the chair it estimates
 //! ([`crate::plan`]). A height the library cannot serve (outside its range, a hole of failed
-//! cells) is a cell of its own: no run.
+//! cells) is a cell of its own: no run. `--user-force zero` makes Table 4's zero case of it:
+//! where the exoskeleton stands each user up without the arms.
 
 mod heatmap;
 
@@ -19,7 +20,7 @@ use crate::metrics::{summarize, MetricsError};
 use crate::outputs::OutputError;
 use crate::plan::PlanError;
 use crate::robustness::STUDY_SUBSTEPS;
-use crate::scenario::{MotionChoice, Scenario, UserChoice};
+use crate::scenario::{MotionChoice, Scenario, UserChoice, UserForce};
 
 /// The Table 1 users.
 pub const USERS: [&str; 4] = ["nominal", "user1", "user2", "user3"];
@@ -35,6 +36,8 @@ pub struct EnvelopeOptions {
     pub users: Vec<String>,
     /// The plants.
     pub plants: Vec<PlantKind>,
+    /// The user's arm force in every run (Table 4's cases).
+    pub user_force: UserForce,
     /// Worker threads (0: one per core).
     pub jobs: usize,
 }
@@ -47,6 +50,7 @@ impl Default for EnvelopeOptions {
             motions: vec![MotionChoice::ChairToStand, MotionChoice::ChairToCrouchToStand],
             users: USERS.iter().map(|u| u.to_string()).collect(),
             plants: vec![PlantKind::Ideal, PlantKind::Rapier],
+            user_force: UserForce::Nominal,
             jobs: 0,
         }
     }
@@ -91,6 +95,8 @@ pub struct Envelope {
     pub cells: Vec<EnvelopeCell>,
     /// The heights, m.
     pub heights_m: Vec<f64>,
+    /// The user's arm force (`nominal`, `zero` or the factor on zeta*).
+    pub user_force: String,
     /// Threads used.
     pub threads: usize,
     /// Wall time, s.
@@ -149,19 +155,37 @@ pub fn run(
     let cells: Result<Vec<EnvelopeCell>, EnvelopeError> = pool.install(|| {
         work.par_iter()
             .map(|(m, u, p, h)| {
-                let cell = one(root, *m, u, *p, *h);
+                let cell = one(root, *m, u, *p, *h, options.user_force);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, work.len());
                 cell
             })
             .collect()
     });
-    Ok(Envelope { cells: cells?, heights_m: heights, threads, wall_s: start.elapsed().as_secs_f64() })
+    Ok(Envelope {
+        cells: cells?,
+        heights_m: heights,
+        user_force: options.user_force.name(),
+        threads,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
 }
 
-fn one(root: &Path, motion: MotionChoice, user: &str, plant: PlantKind, h: f64) -> Result<EnvelopeCell, EnvelopeError> {
+fn one(
+    root: &Path,
+    motion: MotionChoice,
+    user: &str,
+    plant: PlantKind,
+    h: f64,
+    user_force: UserForce,
+) -> Result<EnvelopeCell, EnvelopeError> {
     let case = format!("{} {user} {} {h:.2} m", motion.name(), plant.name());
-    let scenario =
-        Scenario { motion, user: UserChoice::Named(user.to_string()), chair_height: Some(h), ..Scenario::default() };
+    let scenario = Scenario {
+        motion,
+        user: UserChoice::Named(user.to_string()),
+        chair_height: Some(h),
+        user_force,
+        ..Scenario::default()
+    };
     let mut settings = RunSettings { plant_kind: plant, ..RunSettings::default() };
     settings.plant.substeps = STUDY_SUBSTEPS;
     let mut cell = EnvelopeCell {
@@ -222,11 +246,16 @@ impl Envelope {
         out.push_str(&format!(
             "Made by `exo-sim envelope` ({} runs on {} threads in {:.0} s): each cell is one closed-loop run \
              on a chair of that height, the controller fitted to the user and choosing its library motion by the chair \
-             it estimates from its first sensor frame; `S` the success rule holds, `x` it does not, `-` the library \
-             cannot serve the height (no run).\n\n",
+             it estimates from its first sensor frame, the user's arm force {}; `S` the success rule holds, `x` it does \
+             not, `-` the library cannot serve the height (no run).\n\n",
             self.cells.iter().filter(|c| c.ran).count(),
             self.threads,
-            self.wall_s
+            self.wall_s,
+            match self.user_force.as_str() {
+                "nominal" => "as planned (zeta*)".to_string(),
+                "zero" => "zero (Table 4)".to_string(),
+                x => format!("{x} times the plan's"),
+            }
         ));
         let mut motions: Vec<&str> = self.cells.iter().map(|c| c.motion.as_str()).collect();
         motions.dedup();

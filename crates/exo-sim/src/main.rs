@@ -53,6 +53,9 @@ struct EnvelopeArgs {
     /// The chair heights' step, m.
     #[arg(long, default_value_t = 0.01)]
     step: f64,
+    /// The user's arm force in every run: nominal (zeta*), zero (Table 4) or a factor on zeta*.
+    #[arg(long, default_value = "nominal", value_parser = UserForce::parse)]
+    user_force: UserForce,
     /// Output directory.
     #[arg(long, default_value = "out/envelope")]
     out: PathBuf,
@@ -306,7 +309,7 @@ fn envelope(args: EnvelopeArgs) -> Result<bool, String> {
     if !(args.step.is_finite() && args.step >= 0.001 && args.step <= 0.3) {
         return Err(format!("--step {} m is outside 0.001-0.3 m", args.step));
     }
-    let mut options = EnvelopeOptions { jobs: args.jobs, ..EnvelopeOptions::default() };
+    let mut options = EnvelopeOptions { jobs: args.jobs, user_force: args.user_force, ..EnvelopeOptions::default() };
     options.heights.2 = args.step;
     if let Some(m) = args.motion {
         options.motions = vec![m];

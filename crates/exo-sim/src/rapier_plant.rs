@@ -409,8 +409,8 @@ impl RapierPlant {
         torso.add_torque(convert::vector(&(top.translation - com).cross(&force)), false);
     }
 
-    /// q and v from the multibody's state; errors if it is not finite or at the Euler
-    /// singularity.
+    /// q and v from the multibody's state; errors if it is not finite, has blown up
+    /// ([`DIVERGED_M`], [`DIVERGED_RATE`]) or is at the Euler singularity.
     fn read_state(&self, t: f64) -> Result<([f64; NQ], [f64; NQ]), RapierError> {
         let mb = self.rig.multibody(&self.world.multibody_joints)?;
         let root = mb.link(self.rig.links[0]).ok_or(MISSING_LINK)?;
@@ -428,7 +428,8 @@ impl RapierPlant {
         let rates =
             convert::base_rates(&q, &nu, &self.rig.root_com).ok_or(RapierError::EulerSingular { pitch: q[4], t })?;
         v[..6].copy_from_slice(&rates);
-        if q.iter().chain(&v).all(|x| x.is_finite()) {
+        let bounded = q[..3].iter().all(|x| x.abs() <= DIVERGED_M) && v.iter().all(|x| x.abs() <= DIVERGED_RATE);
+        if q.iter().chain(&v).all(|x| x.is_finite()) && bounded {
             Ok((q, v))
         } else {
             Err(RapierError::Diverged { t })
@@ -441,6 +442,13 @@ impl RapierPlant {
         z.z.clamp(-1.0, 1.0).acos()
     }
 }
+
+/// A base this far from the origin in any axis, m, has left the world the plant models: rapier's
+/// multibody has blown up (a fall on a contact that gave way once slid a foot 6e32 m before the
+/// Euler singularity stopped it).
+const DIVERGED_M: f64 = 100.0;
+/// A rate above this (m/s or rad/s) in any coordinate is no person's motion; the same blow-up.
+const DIVERGED_RATE: f64 = 1.0e3;
 
 const MISSING_LINK: RapierError = RapierError::Model { what: "a multibody link is gone", joint: 0 };
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use exo_sim::envelope::{run, EnvelopeOptions};
 use exo_sim::loop_plant::PlantKind;
-use exo_sim::scenario::MotionChoice;
+use exo_sim::scenario::{MotionChoice, UserForce};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -19,6 +19,7 @@ fn a_small_envelope_runs_what_the_library_serves_and_marks_the_rest() {
         motions: vec![MotionChoice::ChairToStand],
         users: vec!["nominal".into()],
         plants: vec![PlantKind::Ideal],
+        user_force: UserForce::Nominal,
         jobs: 2,
     };
     assert_eq!(options.height_list(), [0.40, 0.50, 0.60]);
@@ -39,4 +40,25 @@ fn a_small_envelope_runs_what_the_library_serves_and_marks_the_rest() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("envelope.json")).expect("json")).expect("parse");
     assert_eq!(json["cells"].as_array().map(Vec::len), Some(3));
     assert!(files.len() >= 2);
+}
+
+#[test]
+fn where_the_library_plans_no_user_force_the_user_need_not_push() {
+    // The nominal user's 0.75 m cell is solved with no user force (its floor is zero,
+    // trajectories/README.md): Table 4's zero case there is its nominal run.
+    let options = EnvelopeOptions {
+        heights: (0.75, 0.75, 0.01),
+        motions: vec![MotionChoice::ChairToStand],
+        users: vec!["nominal".into()],
+        plants: vec![PlantKind::Ideal],
+        user_force: UserForce::Zero,
+        jobs: 1,
+    };
+    let env = run(&root(), &options, &|_, _| {}).expect("envelope");
+    let cell = &env.cells[0];
+    assert!(cell.ran && cell.success, "{cell:?}");
+    // (the QP's own zeta, which eq. 34 weighs against zeta* = 0, not the plant's)
+    assert!(cell.max_user_force_hand_n < 0.5, "{}", cell.max_user_force_hand_n);
+    assert_eq!(env.user_force, "zero");
+    assert!(env.markdown(&[]).contains("the user's arm force zero (Table 4)"));
 }

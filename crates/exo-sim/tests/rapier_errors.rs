@@ -77,6 +77,21 @@ fn euler_singularity_is_an_error_not_a_nan() {
 }
 
 #[test]
+fn a_blown_up_state_is_an_error_not_a_result() {
+    let model = model();
+    let mut plant = plant(&model, RapierSettings { gravity: Some([0.0; 3]), ..Default::default() });
+    let mut q = [0.0; 18];
+    q[2] = 5.0;
+    let mut v = [0.0; 18];
+    v[0] = 2.0e3; // no person moves at 2 km/s
+    plant.set_state(&q, &v, 0.0).unwrap();
+    match plant.step(&Inputs::new(&[0.0; 12], &[0.0; 3])) {
+        Err(RapierError::Diverged { .. }) => {}
+        other => panic!("expected a divergence, got {other:?}"),
+    }
+}
+
+#[test]
 fn plant_can_move_to_another_thread() {
     // The robustness campaigns run plants on rayon's threads.
     fn send<T: Send>() {}

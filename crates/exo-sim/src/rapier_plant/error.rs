@@ -79,8 +79,8 @@ pub enum RapierError {
         /// The simulated time.
         t: f64,
     },
-    /// The engine's state became non-finite.
-    #[error("the rapier state became non-finite at t = {t} s")]
+    /// The engine's state became non-finite or blew up (the base 100 m out, a rate over 1e3).
+    #[error("the rapier state diverged (non-finite, the base over 100 m out or a rate over 1e3) at t = {t} s")]
     Diverged {
         /// The simulated time of the failed step.
         t: f64,
