@@ -106,7 +106,9 @@ fn a_seated_start_on_preloaded_contacts_follows_the_ideal_plant_and_stands_up() 
         pairs.flat_map(|(a, b)| (0..12).map(move |i| (a.gamma[i] - b.gamma[i]).abs())).fold(0.0, f64::max)
     };
     let (cold, warm) = (gap(0), gap(20));
-    println!("first 10 ticks, largest sole wrench gap to the ideal plant: cold {cold:.2}, preloaded {warm:.2} (N, N m)");
+    println!(
+        "first 10 ticks, largest sole wrench gap to the ideal plant: cold {cold:.2}, preloaded {warm:.2} (N, N m)"
+    );
     assert!(warm < 3.0 && cold > 2.0 * warm, "cold {cold}, preloaded {warm}");
     let s = summary(&low_chair(PlantKind::Rapier, RapierSettings::default().contact_preload_steps, None));
     assert!(s.success, "{:?}", s.failures);
