@@ -142,7 +142,8 @@ pub struct QpSummary {
 /// The `summary.json` of a run (every field documented in the README).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
-    /// `chair-to-stand` or `chair-to-crouch-to-stand`.
+    /// `chair-to-stand` or `chair-to-crouch-to-stand`: the motion the controller ran (its
+    /// meta name, hyphenated; a pinned `--motion-file` is named by its file, not by `--motion`).
     pub motion: String,
     /// The plant simulated: `ideal` or `rapier`.
     pub plant: String,
@@ -361,7 +362,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
 
     let sc = &run.scenario;
     Ok(Summary {
-        motion: sc.motion.name().to_string(),
+        motion: run.motion.meta.name.replace('_', "-"),
         plant: run.plant_kind.name().to_string(),
         user: sc.user.name(),
         chair_height_m: run.chair_height,

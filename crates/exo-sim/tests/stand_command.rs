@@ -143,3 +143,17 @@ fn a_short_run_writes_every_output() {
     assert_eq!(s["qp"]["ticks"], 300);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_pinned_motion_file_names_the_motion_it_ran() {
+    let dir: PathBuf = std::env::temp_dir().join(format!("exo-stand-pinned-{}", std::process::id()));
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../trajectories/chair_to_crouch_to_stand.mcap");
+    let out =
+        exo_sim(&["stand", "--motion-file", root, "--duration", "0.01", "--out", dir.to_str().expect("utf-8 path")]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.starts_with("chair-to-crouch-to-stand on the nominal model"), "{stdout}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("read")).expect("json");
+    assert_eq!(s["motion"], "chair-to-crouch-to-stand");
+    let _ = std::fs::remove_dir_all(dir);
+}
