@@ -18,7 +18,7 @@ use exo_control::controller::ControlError as RustControlError;
 use exo_control::MotionError as RustMotionError;
 use exo_dynamics::urdf::UrdfError;
 use exo_dynamics::DynError;
-use exo_sim::closed_loop::SimError;
+use exo_sim::error::SimError;
 use exo_sim::metrics::MetricsError;
 use exo_sim::outputs::OutputError;
 use pyo3::exceptions::{PyException, PyFileNotFoundError, PyOSError, PyValueError};

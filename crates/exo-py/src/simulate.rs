@@ -27,7 +27,7 @@ use crate::errors::{metrics_err, output_err, panic_message, sim_err, urdf_err, S
 use crate::motion::Motion;
 use crate::settings::controller_settings;
 
-fn value_err(e: exo_sim::scenario::ScenarioError) -> PyErr {
+fn value_err(e: exo_sim::error::ScenarioError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 

@@ -22,18 +22,19 @@ use std::time::Instant;
 use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase, SoleRectangle};
 use exo_control::motion::Contact;
 use exo_control::qp::QpStatus;
-use exo_control::{Motion, MotionError};
-use exo_dynamics::urdf::{Base, UrdfError};
+use exo_control::Motion;
+use exo_dynamics::urdf::Base;
 use exo_dynamics::{center_of_mass, frame_placement, Data, Model};
 use nalgebra::Vector3;
 
+use crate::error::SimError;
 use crate::faults::{Faults, SensorPath};
-use crate::initial::{seated_pose, InitialError, Soles};
+use crate::initial::{seated_pose, Soles};
 use crate::loop_plant::{LoopPlant, PlantKind, RapierLoop, Slip};
-use crate::plan::{self, LibraryPlan, PlanError};
-use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantError, PlantSettings, Violations, GAMMA_LEN};
-use crate::rapier_plant::{RapierError, RapierPlant, RapierSettings};
-use crate::scenario::{Scenario, ScenarioError, SETTLE_S};
+use crate::plan::{self, LibraryPlan};
+use crate::plant::{BuildError, ContactSet, Inputs, Plant, PlantSettings, Violations, GAMMA_LEN};
+use crate::rapier_plant::{RapierPlant, RapierSettings};
+use crate::scenario::{Scenario, SETTLE_S};
 
 /// Rates and controller settings of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -136,49 +137,6 @@ pub struct Run {
     pub first_fault: Option<String>,
     /// How the controller's motion came from the library (`None`: a pinned motion file).
     pub plan: Option<LibraryPlan>,
-}
-
-/// Why a run could not be made.
-#[derive(Debug, thiserror::Error)]
-pub enum SimError {
-    /// A scenario value is bad.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// The motion file is missing or bad.
-    #[error("motion: {0}")]
-    Motion(#[from] MotionError),
-    /// A URDF is missing or bad.
-    #[error("{path}: {source}")]
-    Urdf {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        source: UrdfError,
-    },
-    /// The plant could not be built.
-    #[error("plant: {0}")]
-    Build(#[from] BuildError),
-    /// The plant failed (a singular configuration).
-    #[error("plant: {0}")]
-    Plant(#[from] PlantError),
-    /// The rapier plant failed or could not be built.
-    #[error("rapier plant: {0}")]
-    Rapier(#[from] RapierError),
-    /// The controller could not be built or failed outside the sensor checks.
-    #[error("controller: {0}")]
-    Control(#[from] ControlError),
-    /// No seated pose.
-    #[error(transparent)]
-    Initial(#[from] InitialError),
-    /// No motion from the library.
-    #[error(transparent)]
-    Plan(#[from] PlanError),
-    /// No chair height estimate.
-    #[error("chair height estimate: {0}")]
-    ChairEstimate(#[from] exo_control::chair_estimate::ChairEstimateError),
-    /// A dynamics call failed.
-    #[error("dynamics: {0}")]
-    Dynamics(#[from] exo_dynamics::DynError),
 }
 
 fn load_model(path: &Path) -> Result<Model, SimError> {

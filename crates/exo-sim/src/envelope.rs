@@ -14,11 +14,11 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::closed_loop::{simulate, RunSettings, SimError};
+use crate::closed_loop::{simulate, RunSettings};
+use crate::error::{PlanError, SimError};
 use crate::loop_plant::PlantKind;
 use crate::metrics::{summarize, MetricsError};
 use crate::outputs::OutputError;
-use crate::plan::PlanError;
 use crate::robustness::STUDY_SUBSTEPS;
 use crate::scenario::{MotionChoice, Scenario, UserChoice, UserForce};
 

@@ -26,10 +26,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::closed_loop::SimError;
+use crate::error::{ScenarioError, SimError};
 use crate::loop_plant::LoopPlant;
 use crate::plant::BuildError;
-use crate::scenario::ScenarioError;
 
 /// IMU errors: white noise on the orientation and its rates, a bias on pitch and roll.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -18,6 +18,7 @@
 
 pub mod closed_loop;
 pub mod envelope;
+pub mod error;
 pub mod faults;
 pub mod initial;
 pub mod loop_plant;

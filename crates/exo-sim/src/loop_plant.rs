@@ -6,10 +6,9 @@ use exo_dynamics::Model;
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use crate::closed_loop::SimError;
+use crate::error::{ScenarioError, SimError};
 use crate::plant::{ContactSet, Inputs, Plant, PlantError, Sensors, Violations, GAMMA_LEN};
 use crate::rapier_plant::RapierPlant;
-use crate::scenario::ScenarioError;
 
 /// Which plant a run simulates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, PartialOrd, Ord, Hash)]

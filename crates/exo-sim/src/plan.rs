@@ -12,10 +12,11 @@
 
 use std::path::{Path, PathBuf};
 
-use exo_control::library::{CellUse, Library, LibraryError};
+use exo_control::library::{CellUse, Library};
 use exo_control::Motion;
 use serde::Serialize;
 
+use crate::error::PlanError;
 use crate::scenario::{Scenario, UserChoice};
 
 /// The library's directory under the repository root.
@@ -63,25 +64,6 @@ fn cells(uses: &[CellUse]) -> Vec<PlanCell> {
         .collect()
 }
 
-/// Why a plan could not be made.
-#[derive(Debug, thiserror::Error)]
-pub enum PlanError {
-    /// The library or a cell is bad, or the chair is outside it.
-    #[error("motion library: {0}")]
-    Library(#[from] LibraryError),
-    /// A library run needs a named user for the plant's seat or the controller.
-    #[error("the library has motions of the Table 1 users; a plant on {0} needs --controller-user or --motion-file")]
-    UnnamedUser(String),
-    /// The controller's estimate is too far from the plant's chair.
-    #[error("the controller estimated a {estimate:.3} m chair on a {actual:.3} m one (more than {MAX_ESTIMATE_ERROR_M} m off): refusing to stand up on a motion for another chair")]
-    Estimate {
-        /// The estimate, m.
-        estimate: f64,
-        /// The plant's chair, m.
-        actual: f64,
-    },
-}
-
 /// The library of a repository root.
 pub fn library(root: &Path) -> Result<Library, PlanError> {
     Ok(Library::load(root.join(LIBRARY_DIR))?)
@@ -125,7 +107,7 @@ pub fn controller_motion(
     seat_cells: Vec<PlanCell>,
 ) -> Result<(Motion, LibraryPlan), PlanError> {
     if !estimate.is_finite() || (estimate - actual).abs() > MAX_ESTIMATE_ERROR_M {
-        return Err(PlanError::Estimate { estimate, actual });
+        return Err(PlanError::Estimate { estimate, actual, bound: MAX_ESTIMATE_ERROR_M });
     }
     let user = controller_user(scenario)?;
     let s = lib.select(scenario.motion.name(), &user, estimate)?;

@@ -26,7 +26,8 @@ use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
 use rayon::prelude::*;
 
-use crate::closed_loop::{simulate, RunSettings, SimError};
+use crate::closed_loop::{simulate, RunSettings};
+use crate::error::SimError;
 use crate::loop_plant::PlantKind;
 use crate::metrics::{summarize, MetricsError, Summary};
 use crate::outputs::OutputError;

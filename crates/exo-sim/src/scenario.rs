@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use exo_dynamics::EXO_JOINT_ORDER;
 
+use crate::error::ScenarioError;
 use crate::faults::Faults;
 
 /// The two nominal motions.
@@ -350,21 +351,6 @@ impl Scenario {
         }
         Ok(())
     }
-}
-
-/// A bad scenario.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum ScenarioError {
-    /// An option's value is not understood.
-    #[error("--{option} {value:?}: expected {expected}")]
-    Option {
-        /// The option, without dashes.
-        option: &'static str,
-        /// The value given.
-        value: String,
-        /// What it should be.
-        expected: &'static str,
-    },
 }
 
 #[cfg(test)]

@@ -49,7 +49,7 @@ use exo_dynamics::{frame_jacobian, Data, Model};
 use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::Serialize;
 
-use crate::closed_loop::SimError;
+use crate::error::SimError;
 use crate::plant::{ContactSet, Friction, Inputs, Plant, PlantError, PlantSettings};
 use crate::scenario::MotionChoice;
 

@@ -7,9 +7,9 @@ use std::path::{Path, PathBuf};
 
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
-use exo_sim::closed_loop::{simulate, Run, RunSettings, SimError};
+use exo_sim::closed_loop::{simulate, Run, RunSettings};
+use exo_sim::error::{PlanError, SimError};
 use exo_sim::metrics::{summarize, Summary};
-use exo_sim::plan::PlanError;
 use exo_sim::scenario::{MotionChoice, Scenario, UserChoice};
 
 fn root() -> PathBuf {
