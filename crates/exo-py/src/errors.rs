@@ -138,6 +138,14 @@ pub(crate) fn sim_err(e: SimError) -> PyErr {
 }
 
 /// A metrics error: `exo.SimulationError`.
+/// A run's error: the simulation's as [`sim_err`], the metrics' as [`metrics_err`].
+pub(crate) fn run_err(e: exo_sim::run::RunError) -> PyErr {
+    match e {
+        exo_sim::run::RunError::Sim(e) => sim_err(e),
+        exo_sim::run::RunError::Metrics(e) => metrics_err(e),
+    }
+}
+
 pub(crate) fn metrics_err(e: MetricsError) -> PyErr {
     SimulationError::new_err(format!("metrics: {e}"))
 }

@@ -1,6 +1,5 @@
-//! `exo.simulate` and its `exo.SimulationResult`: one closed-loop sit-to-stand run
-//! (`exo_sim::closed_loop::simulate`) and its metrics (`exo_sim::metrics::summarize`), the
-//! scenario given by the same strings as `exo-sim stand` (parsed by `exo_sim::scenario`, so a
+//! `exo.simulate` and its `exo.SimulationResult`: one closed-loop sit-to-stand run and its
+//! metrics as `exo-sim stand` makes them (`exo_sim::run::stand`), the scenario given by the same strings as `exo-sim stand` (parsed by `exo_sim::scenario`, so a
 //! string means the same on both). The GIL is released while the run is computed, so runs in a
 //! thread pool go in parallel.
 
@@ -8,11 +7,10 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use exo_dynamics::urdf::Base;
-use exo_sim::closed_loop::{simulate as run_closed_loop, Run, RunSettings, Sample};
+use exo_sim::closed_loop::{Run, RunSettings, Sample};
 use exo_sim::faults::Faults;
 use exo_sim::loop_plant::PlantKind;
-use exo_sim::metrics::{summarize, Summary};
+use exo_sim::metrics::Summary;
 use exo_sim::plant::ContactSet;
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 use numpy::{PyArray1, PyArray2};
@@ -23,7 +21,7 @@ use pyo3::types::{PyDict, PyString};
 use crate::arrays::{array1, array1_bool, array1_i64, array2, str_array};
 use crate::controller::status_name;
 use crate::data::root_or_nominal;
-use crate::errors::{metrics_err, output_err, panic_message, sim_err, urdf_err, SimulationError};
+use crate::errors::{output_err, panic_message, run_err, SimulationError};
 use crate::motion::Motion;
 use crate::settings::controller_settings;
 
@@ -31,33 +29,12 @@ fn value_err(e: exo_sim::error::ScenarioError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
-/// The `faults` dict of `simulate`: each value parsed by the CLI option's parser.
+/// The `faults` dict of `simulate`: each value's text through the CLI option's parser.
 fn faults(d: &Bound<'_, PyDict>) -> PyResult<Faults> {
     let mut f = Faults::default();
     for (key, value) in d.iter() {
         let key: String = key.extract()?;
-        let text = value.str()?.to_string();
-        match key.as_str() {
-            "encoders" => f.encoders = Some(Faults::parse_encoders(&text).map_err(value_err)?),
-            "imu_noise" => {
-                let (n, g) = Faults::parse_imu_noise(&text).map_err(value_err)?;
-                (f.imu.noise_deg, f.imu.gyro_noise_deg_s) = (n, g);
-            }
-            "imu_bias" => f.imu.bias_deg = Faults::parse_imu_bias(&text).map_err(value_err)?,
-            "latency" => f.latency_ticks = Faults::parse_latency(&text).map_err(value_err)?,
-            "foot_fault" => f.foot = Some(Faults::parse_foot(&text).map_err(value_err)?),
-            "torque_ripple" => f.torque_ripple = Some(Faults::parse_ripple(&text).map_err(value_err)?),
-            "seed" => {
-                f.seed = value
-                    .extract()
-                    .map_err(|_| PyValueError::new_err(format!("faults: seed {text:?} is not an integer >= 0")))?
-            }
-            _ => {
-                return Err(PyValueError::new_err(format!(
-                "faults: unknown key {key:?} (encoders, imu_noise, imu_bias, latency, foot_fault, torque_ripple, seed)"
-            )))
-            }
-        }
+        f.set(&key, &value.str()?.to_string()).map_err(value_err)?;
     }
     Ok(f)
 }
@@ -77,16 +54,13 @@ fn user_force(v: &Bound<'_, PyAny>) -> PyResult<UserForce> {
     }
 }
 
-/// Runs `scenario` under `root` and summarises it, the GIL released; a panic becomes
-/// `exo.SimulationError`.
+/// Runs `scenario` under `root` and summarises it ([`exo_sim::run::stand`]), the GIL released;
+/// a panic becomes `exo.SimulationError`.
 fn run(py: Python<'_>, root: PathBuf, scenario: Scenario, settings: RunSettings) -> PyResult<(Run, Summary)> {
     py.detach(move || {
         let work = || -> PyResult<(Run, Summary)> {
-            let run = run_closed_loop(&root, &scenario, &settings, &mut |_| {}).map_err(sim_err)?;
-            let model = exo_dynamics::Model::from_urdf_file(root.join(&run.motion.meta.urdf.file), Base::Floating)
-                .map_err(urdf_err)?;
-            let summary = summarize(&run, &root, &model).map_err(metrics_err)?;
-            Ok((run, summary))
+            let done = exo_sim::run::stand(&root, &scenario, &settings, false, &mut |_, _| {}).map_err(run_err)?;
+            Ok((done.run, done.summary))
         };
         catch_unwind(AssertUnwindSafe(work)).unwrap_or_else(|payload| {
             Err(SimulationError::new_err(format!("internal error (a panic): {}", panic_message(payload.as_ref()))))

@@ -26,6 +26,9 @@ pub enum ScenarioError {
         /// What it should be.
         expected: &'static str,
     },
+    /// A fault named by a key no fault has.
+    #[error("faults: unknown key {0:?} (encoders, imu_noise, imu_bias, latency, foot_fault, torque_ripple, seed)")]
+    UnknownFault(String),
 }
 
 /// Why a plan could not be made.

@@ -105,6 +105,28 @@ fn number(option: &'static str, s: &str, expected: &'static str, ok: fn(f64) -> 
 }
 
 impl Faults {
+    /// Sets the fault `key` from its option text, through the same parser as `exo-sim
+    /// stand`'s option: `key` is the option's name (`imu-noise`, `fault-seed`) or a `faults`
+    /// dict's of `exo.simulate` (`imu_noise`, `seed`).
+    pub fn set(&mut self, key: &str, text: &str) -> Result<(), ScenarioError> {
+        match key.replace('-', "_").as_str() {
+            "encoders" => self.encoders = Some(Self::parse_encoders(text)?),
+            "imu_noise" => (self.imu.noise_deg, self.imu.gyro_noise_deg_s) = Self::parse_imu_noise(text)?,
+            "imu_bias" => self.imu.bias_deg = Self::parse_imu_bias(text)?,
+            "latency" => self.latency_ticks = Self::parse_latency(text)?,
+            "foot_fault" => self.foot = Some(Self::parse_foot(text)?),
+            "torque_ripple" => self.torque_ripple = Some(Self::parse_ripple(text)?),
+            "seed" | "fault_seed" => self.seed = Self::parse_seed(text)?,
+            _ => return Err(ScenarioError::UnknownFault(key.to_string())),
+        }
+        Ok(())
+    }
+
+    /// `--fault-seed N`: an integer >= 0.
+    pub fn parse_seed(s: &str) -> Result<u64, ScenarioError> {
+        s.trim().parse().map_err(|_| bad("fault-seed", s, "an integer >= 0"))
+    }
+
     /// `--encoders N[:HZ]`: counts a turn, 16 to 2^30, and the rate filter's cutoff in
     /// (0, 500] Hz (default: the raw difference).
     pub fn parse_encoders(s: &str) -> Result<Encoders, ScenarioError> {

@@ -29,5 +29,6 @@ pub mod plan;
 pub mod plant;
 pub mod rapier_plant;
 pub mod robustness;
+pub mod run;
 pub mod scenario;
 pub mod stability;

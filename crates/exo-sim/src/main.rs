@@ -4,9 +4,10 @@ use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use exo_sim::closed_loop::{simulate, RunSettings};
+use exo_sim::closed_loop::RunSettings;
 use exo_sim::faults::{Encoders, Faults, FootFault, ImuFault, Ripple};
 use exo_sim::loop_plant::PlantKind;
+use exo_sim::run::Stage;
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
 #[derive(Parser)]
@@ -131,7 +132,7 @@ struct StandArgs {
     #[arg(long, value_parser = Faults::parse_ripple)]
     torque_ripple: Option<Ripple>,
     /// Seed of the sensor noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value = "0", value_parser = Faults::parse_seed)]
     fault_seed: u64,
     /// The plant: ideal (every contact held, violations counted) or rapier (feet and seat can
     /// slip, tip and lift off).
@@ -202,28 +203,19 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     );
     bar.set_message(format!("simulating {}", scenario.motion.name()));
     let settings = RunSettings { plant_kind: args.plant, ..RunSettings::default() };
-    let run = simulate(&root, &scenario, &settings, &mut |f| bar.set_position((f * 1000.0) as u64))
-        .map_err(|e| e.to_string())?;
     // On rapier, the ideal plant runs the same scenario as the report's reference.
-    let reference = match args.plant {
-        PlantKind::Ideal => None,
-        PlantKind::Rapier => {
+    let mut stage = Stage::Plant;
+    let done = exo_sim::run::stand(&root, &scenario, &settings, true, &mut |s, f| {
+        if s != stage {
+            stage = s;
             bar.set_message("the ideal plant's reference run");
-            bar.set_position(0);
-            let ideal = RunSettings { plant_kind: PlantKind::Ideal, ..settings };
-            Some(
-                simulate(&root, &scenario, &ideal, &mut |f| bar.set_position((f * 1000.0) as u64))
-                    .map_err(|e| e.to_string())?,
-            )
         }
-    };
+        bar.set_position((f * 1000.0) as u64);
+    })
+    .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let model =
-        exo_dynamics::Model::from_urdf_file(root.join(&run.motion.meta.urdf.file), exo_dynamics::urdf::Base::Floating)
-            .map_err(|e| e.to_string())?;
-    let summary = exo_sim::metrics::summarize(&run, &root, &model).map_err(|e| e.to_string())?;
-    let files =
-        exo_sim::outputs::write_all(&run, &summary, reference.as_ref(), &args.out, &root).map_err(|e| e.to_string())?;
+    let files = done.write(&args.out, &root).map_err(|e| e.to_string())?;
+    let (run, summary) = (&done.run, &done.summary);
     println!(
         "{} on the {} model, {} plant, chair {:.2} m, {:.2} s simulated",
         summary.motion, summary.user, summary.plant, summary.chair_height_m, summary.duration_s

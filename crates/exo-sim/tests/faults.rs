@@ -150,3 +150,39 @@ fn a_dead_foot_while_sitting_degrades_the_guard_and_the_user_still_stands() {
     assert_eq!(s.qp.holds, 0, "the state feedback never stopped");
     assert!(s.success, "{:?}", s.failures);
 }
+
+#[test]
+fn a_fault_set_by_key_is_the_options_parse_in_either_spelling() {
+    let pairs = [
+        ("encoders", "131072:200"),
+        ("imu-noise", "0.05:0.1"),
+        ("imu_bias", "1"),
+        ("latency", "2"),
+        ("foot_fault", "right:dropout@0.5+0.03"),
+        ("torque-ripple", "0.05@60"),
+        ("seed", "7"),
+    ];
+    let mut f = Faults::default();
+    for (key, text) in pairs {
+        f.set(key, text).expect(key);
+    }
+    let expected = Faults {
+        encoders: Some(Faults::parse_encoders("131072:200").unwrap()),
+        imu: ImuFault { noise_deg: 0.05, gyro_noise_deg_s: 0.1, bias_deg: 1.0 },
+        latency_ticks: 2,
+        foot: Some(Faults::parse_foot("right:dropout@0.5+0.03").unwrap()),
+        torque_ripple: Some(Ripple { amplitude: 0.05, hz: 60.0 }),
+        seed: 7,
+    };
+    assert_eq!(f, expected);
+    let mut g = Faults::default();
+    g.set("fault-seed", "7").unwrap();
+    assert_eq!(g.seed, 7);
+    // a bad value names the option, an unknown key lists the known ones; nothing is set
+    let err = g.set("latency", "-1").unwrap_err().to_string();
+    assert!(err.contains("--latency"), "{err}");
+    assert!(g.set("seed", "1.5").unwrap_err().to_string().contains("--fault-seed"));
+    let err = g.set("gremlins", "1").unwrap_err().to_string();
+    assert!(err.contains("unknown key \"gremlins\"") && err.contains("torque_ripple"), "{err}");
+    assert_eq!(g, Faults { seed: 7, ..Faults::default() });
+}
