@@ -172,12 +172,10 @@ pub fn simulate(
         }
     };
 
-    let f = &seat_motion.meta.friction;
+    // The friction of the plant's checks: the settings', else the seat motion's.
     let mut plant_settings = settings.plant;
-    if plant_settings.friction == crate::plant::Friction::default() {
-        plant_settings.friction =
-            crate::plant::Friction { mu_feet: f.mu_feet, mu_chair: f.mu_chair, gamma_feet: f.gamma_feet_m };
-    }
+    let fr = plant_settings.friction.unwrap_or(seat_motion.meta.friction);
+    plant_settings.friction = Some(fr);
     let first = seat_motion.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
     let seat_urdf = root.join(&seat_motion.meta.urdf.file);
     // The rapier plant's ground and seat are real: another user's model seated at the motion's
@@ -203,7 +201,6 @@ pub fn simulate(
             BuiltPlant::Ideal(Box::new(plant))
         }
         PlantKind::Rapier => {
-            let fr = plant_settings.friction;
             let rapier_settings = RapierSettings {
                 dt: plant_settings.dt,
                 mu_feet: fr.mu_feet,

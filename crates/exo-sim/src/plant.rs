@@ -82,7 +82,7 @@ pub use guard::LiftOff;
 pub use sensors::{FootSensors, Imu, Sensors, CORNERS};
 /// The minimum-norm corner split of the force sensors, shared with the rapier plant.
 pub(crate) use sensors::{Reading, SoleSensors};
-pub use settings::{Friction, PlantSettings, MAX_BAUMGARTE_OMEGA_H};
+pub use settings::{PlantSettings, DEFAULT_FRICTION, MAX_BAUMGARTE_OMEGA_H};
 pub use violations::Violations;
 
 use std::path::Path;
@@ -424,7 +424,7 @@ impl Plant {
     /// success.
     fn run(&mut self, inputs: &HeldInputs, n: u64, h: f64) -> Result<StepReport, PlantError> {
         let t0 = self.t;
-        let friction = self.settings.friction;
+        let friction = self.settings.friction.unwrap_or(DEFAULT_FRICTION);
         let s_tol = self.settings.event_time_tolerance / h;
         let mut st = self.state;
         let mut contacts = self.contacts;

@@ -50,7 +50,7 @@ use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::Serialize;
 
 use crate::error::SimError;
-use crate::plant::{ContactSet, Friction, Inputs, Plant, PlantError, PlantSettings};
+use crate::plant::{ContactSet, Inputs, Plant, PlantError, PlantSettings};
 use crate::scenario::MotionChoice;
 
 /// Generalised coordinates.
@@ -381,11 +381,8 @@ impl Loop {
             domain.qp = qp;
         }
         let sp = DomainController::sp(controller_model, &motion.meta, target_q, &domain, &c.sp)?;
-        let f = &motion.meta.friction;
         let mut plant_settings = settings.plant;
-        if plant_settings.friction == Friction::default() {
-            plant_settings.friction = Friction { mu_feet: f.mu_feet, mu_chair: f.mu_chair, gamma_feet: f.gamma_feet_m };
-        }
+        plant_settings.friction = Some(plant_settings.friction.unwrap_or(motion.meta.friction));
         let mut plant = Plant::new(plant_model.clone(), plant_settings).map_err(SimError::from)?;
         plant.set_state(target_q, &[0.0; NV], 0.0)?;
         plant.set_contacts(ContactSet::Standing)?;

@@ -109,6 +109,10 @@ fn bad_models_and_settings_are_build_errors() {
         PlantSettings { baumgarte_omega: Some(1e4), ..PlantSettings::default() },
         PlantSettings { gravity: Some([0.0, f64::NAN, 0.0]), ..PlantSettings::default() },
         PlantSettings { event_time_tolerance: -1.0, ..PlantSettings::default() },
+        PlantSettings {
+            friction: Some(exo_control::motion::Friction { gamma_feet_m: -0.01, ..exo_sim::plant::DEFAULT_FRICTION }),
+            ..PlantSettings::default()
+        },
     ] {
         let e = Plant::from_urdf(NOMINAL, s).unwrap_err();
         assert!(matches!(e, BuildError::Setting { .. }), "{e:?}");

@@ -8,7 +8,6 @@ use exo_sim::closed_loop::{simulate, Run, RunSettings};
 use exo_sim::loop_plant::PlantKind;
 use exo_sim::metrics::{summarize, Summary};
 use exo_sim::outputs::comparison::Comparison;
-use exo_sim::plant::Friction;
 use exo_sim::rapier_plant::RapierSettings;
 use exo_sim::scenario::{MotionChoice, Scenario};
 
@@ -22,7 +21,7 @@ fn run(plant_kind: PlantKind, motion: MotionChoice, duration: Option<f64>, mu_ch
     if let Some(mu_chair) = mu_chair {
         // The motion's own feet friction and torsion, another chair.
         let f = exo_control::Motion::load(root().join(motion.file())).expect("motion").meta.friction;
-        settings.plant.friction = Friction { mu_feet: f.mu_feet, mu_chair, gamma_feet: f.gamma_feet_m };
+        settings.plant.friction = Some(exo_control::motion::Friction { mu_chair, ..f });
     }
     simulate(&root(), &scenario, &settings, &mut |_| {}).expect("run")
 }

@@ -1,24 +1,14 @@
 //! The plant's settings: step sizes, drift stabilisation, guard and friction parameters.
 
+use exo_control::motion::Friction;
+
 use super::error::BuildError;
 
-/// Friction parameters of the violation checks (eq. 9-11).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Friction {
-    /// Foot-ground friction coefficient mu (the paper's assumption: 0.9).
-    pub mu_feet: f64,
-    /// Seat friction coefficient mu (the paper's assumption: 0.5).
-    pub mu_chair: f64,
-    /// Torsional coefficient gamma of the feet, m: |Mz| <= gamma Fz. The paper's "100" bounds
-    /// nothing (DESIGN.md); 0.03 m is a few centimetres of a foot's contact patch.
-    pub gamma_feet: f64,
-}
-
-impl Default for Friction {
-    fn default() -> Self {
-        Self { mu_feet: 0.9, mu_chair: 0.5, gamma_feet: 0.03 }
-    }
-}
+/// The violation checks' friction (eq. 9-11) when the settings give none: the paper's
+/// assumptions, mu 0.9 at the feet and 0.5 on the chair, and the motions' torsional gamma
+/// 0.03 m (the paper's "100" bounds nothing, DESIGN.md; 0.03 m is a few centimetres of a
+/// foot's contact patch).
+pub const DEFAULT_FRICTION: Friction = Friction { mu_feet: 0.9, mu_chair: 0.5, gamma_feet_m: 0.03 };
 
 /// How the plant integrates and checks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,8 +30,9 @@ pub struct PlantSettings {
     /// Time tolerance of the lift-off location, s: the crossing is bracketed to this width.
     /// Default 1e-8.
     pub event_time_tolerance: f64,
-    /// Friction parameters of the violation checks.
-    pub friction: Friction,
+    /// The friction of the violation checks; `None` (the default): a closed loop takes its
+    /// motion's, a plant alone [`DEFAULT_FRICTION`].
+    pub friction: Option<Friction>,
 }
 
 impl Default for PlantSettings {
@@ -53,7 +44,7 @@ impl Default for PlantSettings {
             gravity: None,
             chair_guard: true,
             event_time_tolerance: 1e-8,
-            friction: Friction::default(),
+            friction: None,
         }
     }
 }
@@ -101,10 +92,11 @@ impl PlantSettings {
         if !(self.event_time_tolerance.is_finite() && self.event_time_tolerance > 0.0) {
             return bad("event_time_tolerance", self.event_time_tolerance, "must be finite and positive");
         }
-        let f = &self.friction;
-        for (name, value) in [("mu_feet", f.mu_feet), ("mu_chair", f.mu_chair), ("gamma_feet", f.gamma_feet)] {
-            if !(value.is_finite() && value >= 0.0) {
-                return bad(name, value, "must be finite and non-negative");
+        if let Some(f) = &self.friction {
+            for (name, value) in [("mu_feet", f.mu_feet), ("mu_chair", f.mu_chair), ("gamma_feet_m", f.gamma_feet_m)] {
+                if !(value.is_finite() && value >= 0.0) {
+                    return bad(name, value, "must be finite and non-negative");
+                }
             }
         }
         Ok(())

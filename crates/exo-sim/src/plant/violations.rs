@@ -8,7 +8,7 @@
 //! (eq. 11; the excess in N m).
 
 use super::contacts::Wrenches;
-use super::settings::Friction;
+use exo_control::motion::Friction;
 
 /// The worst violations seen over a span of samples, and how many samples had each.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -72,7 +72,7 @@ impl Violations {
                 self.min_foot_fz_n = self.min_foot_fz_n.min(f[2]);
                 lift |= f[2] < 0.0;
                 slip |= record_excess(&mut self.friction_feet_n, cone(friction.mu_feet, &f));
-                let t = f[5].abs() - friction.gamma_feet * f[2];
+                let t = f[5].abs() - friction.gamma_feet_m * f[2];
                 if t > 0.0 {
                     twist = true;
                     self.torsion_feet_nm = self.torsion_feet_nm.max(t);
