@@ -1,7 +1,8 @@
 //! `exo.simulate` and its `exo.SimulationResult`: one closed-loop sit-to-stand run and its
-//! metrics as `exo-sim stand` makes them (`exo_sim::run::stand`), the scenario given by the same strings as `exo-sim stand` (parsed by `exo_sim::scenario`, so a
-//! string means the same on both). The GIL is released while the run is computed, so runs in a
-//! thread pool go in parallel.
+//! metrics as `exo-sim stand` makes them (`exo_sim::run::stand`), the scenario given by the
+//! same strings as `exo-sim stand` (parsed by `exo_sim::scenario`, so a string means the same
+//! on both). The GIL is released while the run is computed, so runs in a thread pool go in
+//! parallel.
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
