@@ -19,6 +19,7 @@
 //! (Clarabel's `solve` makes one allocation, see [`crate::qp`]) and never panics.
 
 pub mod contact_rows;
+pub mod disturbance;
 mod domain;
 mod elimination;
 mod error;
@@ -34,7 +35,7 @@ pub use domain::{
 pub use elimination::{ContactElimination, NC_MAX, NQP, NV};
 pub use error::ControlError;
 pub use objectives::{fit_outputs, Objectives};
-pub use sole::SoleRectangle;
+pub use sole::{SoleCorners, SoleRectangle};
 pub use supervisor::{
     Command, Controller, ControllerSettings, Phase, Sensors, SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N,
     SENSOR_MAX_RATE,

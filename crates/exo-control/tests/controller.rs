@@ -33,7 +33,11 @@ fn load(file: &str) -> (Model, Motion) {
 /// never `Hold`. Returns the number of knots that fell back.
 fn replay(file: &str, fallback_domains: &[&str]) -> usize {
     let (model, motion) = load(file);
-    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    // Knots are not a closed loop: a knot's state and wrenches do not follow from the last
+    // command, which the disturbance estimate would read as a torque.
+    let mut settings = ControllerSettings::default();
+    settings.disturbance.enabled = false;
+    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
     let mut phases = Vec::new();
     let mut worst_u = 0.0f64;
     let mut fallbacks = 0;

@@ -160,6 +160,8 @@ pub fn controller_settings(choice: ControllerChoice, base: &ControllerSettings) 
     if let ControllerChoice::Baseline(o) = choice {
         s.domain.contact_constraints = false;
         s.domain.soft_outputs = true;
+        // Section VIII's controller is the paper's: no disturbance estimate either.
+        s.disturbance.enabled = false;
         s.objectives = match o {
             Objectives::Ours => ControlObjectives::Motion,
             Objectives::Lit1 => ControlObjectives::Literature1,

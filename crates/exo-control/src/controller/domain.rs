@@ -60,6 +60,7 @@ pub use settings::{DomainSettings, SpSettings, TABLE8_TORQUE_MAX_NM};
 use nalgebra::{SVector, Vector3};
 
 use super::contact_rows::{zmp, ContactRows};
+use super::disturbance::{DisturbanceObserver, ForceReadings};
 use super::elimination::{ContactElimination, NQP, NU, NV};
 use super::error::{check_finite, ControlError};
 use super::reduction::Reduction;
@@ -187,7 +188,20 @@ impl DomainController {
     /// mis-sized input is an error before anything is computed (the last command stays); a
     /// failure of the model terms likewise.
     pub fn step(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<&DomainCommand, ControlError> {
-        self.run(t, q, qdot, None)
+        self.run(t, q, qdot, None, None)
+    }
+
+    /// As [`DomainController::step`], with `observer` updated on this tick's `readings` and its
+    /// joint-torque estimate in the QP's dynamics ([`super::disturbance`]).
+    pub fn step_observed(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        observer: &mut DisturbanceObserver,
+        readings: &ForceReadings<'_>,
+    ) -> Result<&DomainCommand, ControlError> {
+        self.run(t, q, qdot, None, Some((observer, readings)))
     }
 
     /// As [`DomainController::step`], but imposing the output acceleration `command` (ny entries)
@@ -201,7 +215,7 @@ impl DomainController {
         command: &[f64],
     ) -> Result<&DomainCommand, ControlError> {
         check_finite("command", command, self.asm.ny)?;
-        self.run(t, q, qdot, Some(command))
+        self.run(t, q, qdot, Some(command), None)
     }
 
     fn run(
@@ -210,6 +224,7 @@ impl DomainController {
         q: &[f64],
         qdot: &[f64],
         command: Option<&[f64]>,
+        observed: Option<(&mut DisturbanceObserver, &ForceReadings<'_>)>,
     ) -> Result<&DomainCommand, ControlError> {
         if !t.is_finite() {
             return Err(ControlError::NonFinite { arg: "t", index: 0 });
@@ -217,7 +232,7 @@ impl DomainController {
         check_finite("q", q, NV)?;
         check_finite("qdot", qdot, NV)?;
         let last = (self.command.u, self.command.zeta);
-        self.asm.assemble(t, q, qdot, command, None, true)?;
+        self.asm.assemble(t, q, qdot, command, None, true, observed)?;
         let mut iterations = 0;
         let soft_law = self.qp.is_none();
         let mut solved = !soft_law && self.solve_main(&mut iterations)?;

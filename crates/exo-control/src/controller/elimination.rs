@@ -197,6 +197,24 @@ impl ContactElimination {
         Ok(())
     }
 
+    /// Adds a joint torque `d` the plant applies besides u (a disturbance estimate,
+    /// [`super::disturbance`]): h becomes h - B d, and G0, a0 move by the first [`NU`] columns
+    /// of Gx, Ax times d. Call after [`ContactElimination::update`]. Allocation-free.
+    pub fn add_joint_torque(&mut self, d: &[f64; NU]) {
+        for (i, &di) in d.iter().enumerate() {
+            if di == 0.0 {
+                continue;
+            }
+            self.h[NV - NU + i] -= di;
+            for r in 0..NC_MAX {
+                self.g0[r] += self.gx[(r, i)] * di;
+            }
+            for r in 0..NV {
+                self.a0[r] += self.ax[(r, i)] * di;
+            }
+        }
+    }
+
     /// Number of contact constraints nc (15 sitting, 12 standing).
     pub fn nc(&self) -> usize {
         self.nc

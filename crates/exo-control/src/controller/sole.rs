@@ -19,30 +19,72 @@ pub struct SoleRectangle {
     pub y: [f64; 2],
 }
 
+/// A sole's four force sensors: their positions in the sole frame's axes (x forward, y left),
+/// m, in the order of [`super::Sensors::foot_forces`] (front-left, front-right, rear-left,
+/// rear-right).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SoleCorners {
+    /// (x, y) of each corner.
+    pub points: [[f64; 2]; 4],
+}
+
+impl SoleCorners {
+    /// The corners of `foot` from its corner frames (`*_sole_{fl,fr,rl,rr}`), as seen from its
+    /// sole frame. `foot` must be a foot.
+    pub fn from_model(model: &Model, foot: Contact) -> Result<Self, ControlError> {
+        let mut points = [[0.0; 2]; 4];
+        for (p, c) in points.iter_mut().zip(corner_points(model, foot)?) {
+            *p = c;
+        }
+        Ok(SoleCorners { points })
+    }
+
+    /// The foot's `[Fz, Mx, My]` (sole axes, about the sole frame's origin) of the four vertical
+    /// corner forces `f`: the sum, `sum f_i y_i` and `-sum f_i x_i`.
+    pub fn wrench(&self, f: &[f64; 4]) -> [f64; 3] {
+        let mut w = [0.0; 3];
+        for (fi, [x, y]) in f.iter().zip(self.points) {
+            w[0] += fi;
+            w[1] += fi * y;
+            w[2] -= fi * x;
+        }
+        w
+    }
+}
+
+/// The four corner frames of `foot` in its sole frame's axes, in sensor order.
+fn corner_points(model: &Model, foot: Contact) -> Result<[[f64; 2]; 4], ControlError> {
+    let (sole, corners) = match foot {
+        Contact::RightFoot => ("r_sole", ["r_sole_fl", "r_sole_fr", "r_sole_rl", "r_sole_rr"]),
+        Contact::LeftFoot => ("l_sole", ["l_sole_fl", "l_sole_fr", "l_sole_rl", "l_sole_rr"]),
+        Contact::Chair => return Err(ControlError::Contacts { problem: "the chair has no sole" }),
+    };
+    let frame = |name: &'static str| {
+        let id = model.frame_id(name).ok_or(ControlError::MissingFrame { name })?;
+        model.frame(id).map_err(ControlError::from)
+    };
+    let sole_frame = frame(sole)?;
+    let to_sole = sole_frame.placement.inverse();
+    let mut points = [[0.0; 2]; 4];
+    for (p, name) in points.iter_mut().zip(corners) {
+        let corner = frame(name)?;
+        if corner.parent != sole_frame.parent {
+            return Err(ControlError::Contacts { problem: "a sole corner frame is not on its sole's body" });
+        }
+        let c = to_sole.act_point(&corner.placement.translation);
+        *p = [c.x, c.y];
+    }
+    Ok(points)
+}
+
 impl SoleRectangle {
     /// The rectangle spanned by `foot`'s four corner frames, as seen from its sole frame
     /// (`r_sole` / `l_sole`; the corners must hang on the same body). `foot` must be a foot.
     pub fn from_model(model: &Model, foot: Contact) -> Result<Self, ControlError> {
-        let (sole, corners) = match foot {
-            Contact::RightFoot => ("r_sole", ["r_sole_fl", "r_sole_fr", "r_sole_rl", "r_sole_rr"]),
-            Contact::LeftFoot => ("l_sole", ["l_sole_fl", "l_sole_fr", "l_sole_rl", "l_sole_rr"]),
-            Contact::Chair => return Err(ControlError::Contacts { problem: "the chair has no sole" }),
-        };
-        let frame = |name: &'static str| {
-            let id = model.frame_id(name).ok_or(ControlError::MissingFrame { name })?;
-            model.frame(id).map_err(ControlError::from)
-        };
-        let sole_frame = frame(sole)?;
-        let to_sole = sole_frame.placement.inverse();
         let mut rect = SoleRectangle { x: [f64::INFINITY, f64::NEG_INFINITY], y: [f64::INFINITY, f64::NEG_INFINITY] };
-        for name in corners {
-            let corner = frame(name)?;
-            if corner.parent != sole_frame.parent {
-                return Err(ControlError::Contacts { problem: "a sole corner frame is not on its sole's body" });
-            }
-            let p = to_sole.act_point(&corner.placement.translation);
-            rect.x = [rect.x[0].min(p.x), rect.x[1].max(p.x)];
-            rect.y = [rect.y[0].min(p.y), rect.y[1].max(p.y)];
+        for [x, y] in corner_points(model, foot)? {
+            rect.x = [rect.x[0].min(x), rect.x[1].max(x)];
+            rect.y = [rect.y[0].min(y), rect.y[1].max(y)];
         }
         if !(rect.x[1] - rect.x[0] > 0.0 && rect.y[1] - rect.y[0] > 0.0) {
             return Err(ControlError::Contacts { problem: "a sole's corner frames span no area" });

@@ -39,15 +39,18 @@
 #![deny(clippy::indexing_slicing)]
 
 use exo_dynamics::Model;
+use nalgebra::SVector;
 
 use super::contact_rows::HalfPlanes;
+use super::disturbance::{DisturbanceObserver, DisturbanceSettings, ForceReadings};
 use super::domain::{DomainCommand, DomainController, DomainSettings, Fallback, SpSettings};
-use super::elimination::{NC_MAX, NU, NV};
+use super::elimination::{NC_MAX, NQP, NU, NV};
 use super::error::ControlError;
 use super::objectives::{fit_outputs, Objectives};
+use super::sole::SoleCorners;
 use super::watchdog::{Frame, Watchdog, WatchdogSettings};
 use crate::bezier::Reanchor;
-use crate::motion::{Domain, Guard, Motion, ZmpPolygon};
+use crate::motion::{Contact, Domain, Guard, Motion, ZmpPolygon};
 use crate::outputs::MAX_OUTPUTS;
 use crate::qp::QpStatus;
 
@@ -125,6 +128,8 @@ pub struct ControllerSettings {
     pub objectives: Objectives,
     /// The sensor watchdog's thresholds ([`super::watchdog`]).
     pub watchdog: WatchdogSettings,
+    /// The joint-torque disturbance estimate from the force sensors ([`super::disturbance`]).
+    pub disturbance: DisturbanceSettings,
 }
 
 impl Default for ControllerSettings {
@@ -137,6 +142,7 @@ impl Default for ControllerSettings {
             reanchor: Reanchor::default(),
             objectives: Objectives::default(),
             watchdog: WatchdogSettings::default(),
+            disturbance: DisturbanceSettings::default(),
         }
     }
 }
@@ -214,6 +220,9 @@ pub struct Controller {
     joint_limits: [(f64, f64); NU],
     torque_max: [f64; NU],
     watchdog: Watchdog,
+    observer: DisturbanceObserver,
+    /// The last tick's time, rates and expected accelerations (the observer's innovation).
+    last_motion: Option<(f64, SVector<f64, NV>, SVector<f64, NV>)>,
     command: Command,
 }
 
@@ -332,6 +341,14 @@ impl Controller {
             joint_limits,
             torque_max: ds.torque_max_nm,
             watchdog: Watchdog::new(settings.watchdog),
+            observer: DisturbanceObserver::new(
+                settings.disturbance,
+                [
+                    SoleCorners::from_model(model, Contact::RightFoot)?,
+                    SoleCorners::from_model(model, Contact::LeftFoot)?,
+                ],
+            )?,
+            last_motion: None,
             command,
         })
     }
@@ -388,8 +405,27 @@ impl Controller {
         };
         let t_bez = dc.phase(t).unwrap_or(f64::NAN);
         let ny = dc.ny();
+        let mut last = SVector::<f64, NQP>::zeros();
+        last.as_mut_slice()[..NU].copy_from_slice(&self.command.u);
+        last.as_mut_slice()[NU..].copy_from_slice(&self.command.zeta);
+        let qdot_now = SVector::<f64, NV>::from_column_slice(qdot);
+        let innovation = self.last_motion.and_then(|(t0, v0, a0)| {
+            let dt = t - t0;
+            (dt > 0.0 && dt.is_finite()).then(|| (qdot_now - v0) / dt - a0)
+        });
+        let readings = ForceReadings {
+            foot_forces: &sensors.foot_forces,
+            seat_force: sensors.seat_force,
+            chair_force_n: chair,
+            last_command: &last,
+            acceleration_innovation: innovation.as_ref(),
+        };
+        self.last_motion = None;
         // A model failure at this state (a singular D, say) gives the safe command too.
-        let d = *dc.step(t, q, qdot)?;
+        let d = *dc.step_observed(t, q, qdot, &mut self.observer, &readings)?;
+        if d.fallback != Fallback::Hold {
+            self.last_motion = Some((t, qdot_now, *dc.expected_qddot()));
+        }
         self.command = command_of(&d, t, phase, domain, t_bez, ny, chair);
         self.command.fault = degraded;
         Ok(())
@@ -408,6 +444,11 @@ impl Controller {
     /// The total weight the chair estimate uses (the controller model's), N.
     pub fn weight(&self) -> f64 {
         self.weight
+    }
+
+    /// The joint-torque disturbance the controller estimates and compensates, N m (joint order).
+    pub fn disturbance_estimate(&self) -> &[f64; NU] {
+        self.observer.estimate()
     }
 
     /// The domain controller of the current stage.

@@ -57,6 +57,8 @@ pub(super) fn run<P: LoopPlant>(
     ticks: usize,
     progress: &mut dyn FnMut(f64),
 ) -> Done {
+    let mut plant = plant;
+    let rested = plant.rest(&systems.actuation.spasticity);
     let mut lp = Loop {
         plant,
         plant_model,
@@ -67,8 +69,12 @@ pub(super) fn run<P: LoopPlant>(
         max_drift: 0.0,
     };
     let start = Instant::now();
-    let mut stopped = None;
+    let kind = lp.plant.kind();
+    let mut stopped = rested.err().map(|e| format!("at t = 0.000 s: {}", SimError::Plant { kind, source: e }));
     for k in 0..ticks {
+        if stopped.is_some() {
+            break;
+        }
         let t = lp.plant.t();
         if let Err(e) = lp.tick() {
             stopped = Some(format!("at t = {t:.3} s: {e}"));

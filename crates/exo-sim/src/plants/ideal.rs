@@ -349,6 +349,14 @@ impl IdealPlant {
         Ok(d)
     }
 
+    /// The inputs held before the first step (default: none): the first readings are the
+    /// wrenches under them. An error for a mis-sized or non-finite input.
+    pub fn set_rest_inputs(&mut self, inputs: &Inputs<'_>) -> Result<(), PlantError> {
+        self.inputs = held(inputs)?;
+        self.last = None;
+        Ok(())
+    }
+
     /// The sensors at the current state. The force sensors and the seat read the contact
     /// wrenches under the inputs last applied (zero before any), i.e. after a step, the
     /// wrenches at its end.

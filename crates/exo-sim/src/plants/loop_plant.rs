@@ -74,6 +74,11 @@ pub trait LoopPlant {
     /// Where the soles' origins were put down (right, left), world: the leg-kinematics
     /// estimator's reference.
     fn feet_anchors(&self) -> [Vector3<f64>; 2];
+    /// The person's own joint torques (spasticity) acting before the first tick, the motors
+    /// off: the ideal plant's first readings are taken under them, as a person already seated
+    /// in the exoskeleton loads its sensors. (Rapier's first readings have no contact impulses
+    /// yet, whatever acts.)
+    fn rest(&mut self, joint_torque: &[f64; 12]) -> Result<(), PlantError>;
     /// One controller tick with `inputs` held.
     fn tick(&mut self, inputs: &Inputs<'_>) -> Result<TickEnd, PlantError>;
     /// The ideal plant's own violation record (every substep); none on rapier.

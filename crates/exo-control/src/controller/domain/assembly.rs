@@ -6,6 +6,7 @@ use exo_dynamics::Model;
 use nalgebra::SMatrix;
 
 use super::super::contact_rows::{ContactRows, HalfPlanes, MAX_WRENCH_ROWS};
+use super::super::disturbance::{DisturbanceObserver, ForceReadings};
 use super::super::elimination::{ContactElimination, NQP, NU};
 use super::super::error::ControlError;
 use super::super::reduction::Reduction;
@@ -167,7 +168,7 @@ impl Assembly {
             a_z: Vec::new(),
             b_z: Vec::new(),
         };
-        asm.assemble(t0, q0, qdot0, None, None, false)?;
+        asm.assemble(t0, q0, qdot0, None, None, false, None)?;
         asm.fill_soft();
         if !settings.soft_outputs {
             asm.reduction = Reduction::new(&full, &asm.a_eq, &asm.torque_max).ok_or(NO_BASIS)?;
@@ -224,7 +225,9 @@ impl Assembly {
     }
 
     /// Every value of the QP at (t, q, qdot) (inputs checked by the caller). `advance`: this is
-    /// a tick (the SP integral moves on); `false` only for the set-up.
+    /// a tick (the SP integral moves on); `false` only for the set-up. With `observed`, the
+    /// observer's estimate at this state enters the dynamics ([`super::super::disturbance`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn assemble(
         &mut self,
         t: f64,
@@ -233,8 +236,13 @@ impl Assembly {
         command: Option<&[f64]>,
         reference: Option<([f64; NU], [f64; 3])>,
         advance: bool,
+        observed: Option<(&mut DisturbanceObserver, &ForceReadings<'_>)>,
     ) -> Result<(), ControlError> {
         self.elim.update(&self.model, q, qdot)?;
+        if let Some((observer, readings)) = observed {
+            let d = *observer.update(&self.elim, readings);
+            self.elim.add_joint_torque(&d);
+        }
         self.rows.update(&self.elim);
         self.reference.evaluate(&self.model, t, q, qdot, &mut self.terms, &mut self.desired)?;
         self.tracking.update(&self.terms, &self.desired, &self.gains)?;

@@ -27,6 +27,10 @@ impl LoopPlant for IdealPlant {
         let a = self.anchors();
         [a.right_foot.translation, a.left_foot.translation]
     }
+    fn rest(&mut self, joint_torque: &[f64; 12]) -> Result<(), PlantError> {
+        self.set_rest_inputs(&Inputs::new(&[0.0; 12], &[0.0; 3]).with_joint_torque(joint_torque))
+    }
+
     fn tick(&mut self, inputs: &Inputs<'_>) -> Result<TickEnd, PlantError> {
         let report = self.step(inputs)?;
         let drift_m = self.constraint_drift()?.position_m;

@@ -52,6 +52,10 @@ impl LoopPlant for RapierLoop {
     fn feet_anchors(&self) -> [Vector3<f64>; 2] {
         self.anchors
     }
+    fn rest(&mut self, _joint_torque: &[f64; 12]) -> Result<(), PlantError> {
+        Ok(())
+    }
+
     fn tick(&mut self, inputs: &Inputs<'_>) -> Result<TickEnd, PlantError> {
         let v0 = as_state(self.plant.v());
         let dt = self.dt();

@@ -1,0 +1,242 @@
+//! The joint-torque disturbance the plant adds to the motors' (a user's knee spasticity, a weak
+//! motor), estimated from the foot and seat force sensors, and given to the QP as a known torque.
+//!
+//! The QP's dynamics (eq. 1) know only the commanded torques u. A torque d the controller does
+//! not command shifts every contact wrench by `Gu d` (`Gu`, the first [`NU`] columns of the
+//! elimination's `Gx`): while seated a leg is a closed chain, so a knee's 15 N m flexion reaches
+//! the floor as a horizontal foot force the friction cone cannot carry (Table 5). The sensors see
+//! a part of it: each foot's Fz, Mx, My in sole axes from its four corner forces, and the seat's
+//! vertical force. Each tick, on the wrenches predicted at the current state under the last
+//! command x = [u; zeta] (what the plant held over the step that ended here):
+//!
+//! ```text
+//! r = m - S (G0 + Gx x) - S Gu d        (m: measured, S: the measured components)
+//! d <- d + gain (A^T W A + ridge I)^-1 A^T W r,   A = S Gu restricted to the estimated joints
+//! ```
+//!
+//! `W` weighs a moment by 1 / [`MOMENT_SCALE_M`] per N m against a force's 1 per N; the ridge makes the
+//! directions the sensors cannot see (a leg's sagittal torques that change only its horizontal
+//! foot force) keep their estimate. The first frame, the person seated with the motors off,
+//! takes the whole step (`gain` 1): what it measures is all disturbance. The estimate then
+//! enters the QP as `h - B d` ([`super::elimination::ContactElimination::add_joint_torque`]).
+//!
+//! The update is frozen while the sensors see a contact the domain's model lacks (the chair
+//! still loaded in a standing stage), since that force would be read as a torque.
+
+use nalgebra::{SMatrix, SVector};
+
+use super::elimination::{ContactElimination, NC_MAX, NQP, NU, NV};
+use super::error::ControlError;
+use super::sole::SoleCorners;
+use crate::motion::Contact;
+
+/// Rows of the measurement: Fz, Mx, My of each foot, and the seat's Fz.
+const NM: usize = 7;
+/// A moment residual of this many N m weighs as one of 1 N (half a sole's length), m.
+pub const MOMENT_SCALE_M: f64 = 0.1;
+
+/// The sagittal joints (hip, knee, ankle of each leg, `EXO_JOINT_ORDER[6..]` slots 2, 3, 4, 8, 9,
+/// 10): the joints that carry the sit-to-stand's torques.
+pub const SAGITTAL_JOINTS: [bool; NU] = [false, false, true, true, true, false, false, false, true, true, true, false];
+
+/// Settings of the [`DisturbanceObserver`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisturbanceSettings {
+    /// Estimate and compensate (default true); false gives the paper's controller.
+    pub enabled: bool,
+    /// The joints whose disturbance is estimated (default [`SAGITTAL_JOINTS`]).
+    pub joints: [bool; NU],
+    /// The share of a tick's least-squares correction taken (default 0.1: a 10-tick time
+    /// constant; in (0, 1]).
+    pub gain: f64,
+    /// The ridge relative to the mean diagonal of A^T W A (default 1e-3; > 0).
+    pub ridge: f64,
+    /// The weight of a 1 rad/s^2 (or m/s^2) acceleration innovation against a 1 N force
+    /// residual (default 1e-2; >= 0).
+    pub acceleration_weight: f64,
+    /// The estimate's bound on each joint, N m (default 60; > 0).
+    pub max_nm: f64,
+    /// A foot whose four sensors all read under 1 N while the model expects more than this
+    /// load, N, is dead: the estimate holds (default 20).
+    pub dead_foot_n: f64,
+    /// The seat force, N, above which a stage without the chair freezes the estimate
+    /// (default 5).
+    pub chair_contact_n: f64,
+}
+
+impl Default for DisturbanceSettings {
+    fn default() -> Self {
+        DisturbanceSettings {
+            enabled: true,
+            joints: [true; NU],
+            gain: 0.05,
+            ridge: 1e-3,
+            acceleration_weight: 0.3,
+            max_nm: 60.0,
+            dead_foot_n: 20.0,
+            chair_contact_n: 5.0,
+        }
+    }
+}
+
+impl DisturbanceSettings {
+    /// Checks every field (a typed error naming it).
+    pub fn validate(&self) -> Result<(), ControlError> {
+        if !(self.gain.is_finite() && self.gain > 0.0 && self.gain <= 1.0) {
+            return Err(ControlError::BadSetting { field: "disturbance.gain" });
+        }
+        if !(self.ridge.is_finite() && self.ridge > 0.0) {
+            return Err(ControlError::BadSetting { field: "disturbance.ridge" });
+        }
+        if !(self.max_nm.is_finite() && self.max_nm > 0.0) {
+            return Err(ControlError::BadSetting { field: "disturbance.max_nm" });
+        }
+        if !(self.acceleration_weight.is_finite() && self.acceleration_weight >= 0.0) {
+            return Err(ControlError::BadSetting { field: "disturbance.acceleration_weight" });
+        }
+        if !(self.dead_foot_n.is_finite() && self.dead_foot_n >= 0.0) {
+            return Err(ControlError::BadSetting { field: "disturbance.dead_foot_n" });
+        }
+        if !(self.chair_contact_n.is_finite() && self.chair_contact_n >= 0.0) {
+            return Err(ControlError::BadSetting { field: "disturbance.chair_contact_n" });
+        }
+        Ok(())
+    }
+}
+
+/// What the observer reads at a tick.
+#[derive(Debug, Clone, Copy)]
+pub struct ForceReadings<'a> {
+    /// The four corner forces under each foot, `[right, left]` ([`super::Sensors`]' order).
+    pub foot_forces: &'a [[f64; 4]; 2],
+    /// The seat's vertical force, when fitted.
+    pub seat_force: Option<f64>,
+    /// The chair force the supervisor sees (seat sensor or estimate), N.
+    pub chair_force_n: f64,
+    /// The command the plant held over the step that ended at this frame: [u; zeta].
+    pub last_command: &'a SVector<f64, NQP>,
+    /// The measured acceleration over that step minus the one its solution expected,
+    /// (qdot - qdot_last) / dt - qddot_expected (18; `None` at the first tick or after a
+    /// fault).
+    pub acceleration_innovation: Option<&'a SVector<f64, NV>>,
+}
+
+/// The estimate (module docs).
+#[derive(Debug, Clone)]
+pub struct DisturbanceObserver {
+    settings: DisturbanceSettings,
+    corners: [SoleCorners; 2],
+    estimate: [f64; NU],
+    started: bool,
+}
+
+impl DisturbanceObserver {
+    /// An observer for the soles' sensor layouts `corners` (`[right, left]`).
+    pub fn new(settings: DisturbanceSettings, corners: [SoleCorners; 2]) -> Result<Self, ControlError> {
+        settings.validate()?;
+        Ok(DisturbanceObserver { settings, corners, estimate: [0.0; NU], started: false })
+    }
+
+    /// The current estimate, N m (joint order; zeros when disabled).
+    pub fn estimate(&self) -> &[f64; NU] {
+        &self.estimate
+    }
+
+    /// Updates the estimate on the wrenches `elim` predicts at this tick's state (its
+    /// [`ContactElimination::update`] done, no disturbance added yet) and the readings; returns
+    /// the new estimate. Allocation-free.
+    pub fn update(&mut self, elim: &ContactElimination, readings: &ForceReadings<'_>) -> &[f64; NU] {
+        if !self.settings.enabled {
+            return &self.estimate;
+        }
+        let has_chair = elim.contacts().any(|c| c == Contact::Chair);
+        if !has_chair && readings.seat_force.is_some_and(|f| f > self.settings.chair_contact_n) {
+            return &self.estimate;
+        }
+        let mut s = SMatrix::<f64, NM, NC_MAX>::zeros();
+        let mut m = SVector::<f64, NM>::zeros();
+        let mut w = SVector::<f64, NM>::zeros();
+        for k in 0..elim.contacts().len() {
+            let (Some((contact, offset, _)), Some(rot)) = (elim.contact(k), elim.contact_rotation(k)) else {
+                continue;
+            };
+            let foot = match contact {
+                Contact::RightFoot => 0,
+                Contact::LeftFoot => 1,
+                Contact::Chair => {
+                    if let Some(f) = readings.seat_force {
+                        s[(6, offset + 2)] = 1.0;
+                        (m[6], w[6]) = (f, 1.0);
+                    }
+                    continue;
+                }
+            };
+            // Sole axes: f_s = R^T F, m_s = R^T M; Fz = f_s.z, Mx = m_s.x, My = m_s.y.
+            let r = 3 * foot;
+            for c in 0..3 {
+                s[(r, offset + c)] = rot[(c, 2)];
+                s[(r + 1, offset + 3 + c)] = rot[(c, 0)];
+                s[(r + 2, offset + 3 + c)] = rot[(c, 1)];
+            }
+            let [fz, mx, my] = self.corners[foot].wrench(&readings.foot_forces[foot]);
+            m[r] = fz;
+            m[r + 1] = mx;
+            m[r + 2] = my;
+            w[r] = 1.0;
+            w[r + 1] = 1.0 / (MOMENT_SCALE_M * MOMENT_SCALE_M);
+            w[r + 2] = w[r + 1];
+        }
+        let gx = elim.gamma_x();
+        // A foot whose four sensors read nothing where the model expects load is dead (stuck or
+        // not yet loaded, as rapier's first frame): no update this tick.
+        for (foot, forces) in readings.foot_forces.iter().enumerate() {
+            let r = 3 * foot;
+            let expected = (s.row(r) * (elim.gamma0() + gx * readings.last_command))[0];
+            if expected > self.settings.dead_foot_n && forces.iter().all(|f| f.abs() < 1.0) {
+                return &self.estimate;
+            }
+        }
+        let d = SVector::<f64, NQP>::from_fn(|i, _| if i < NU { self.estimate[i] } else { 0.0 });
+        let predicted = s * (elim.gamma0() + gx * readings.last_command + gx * d);
+        let residual = m - predicted;
+        let mut a = s * gx;
+        for (j, &on) in self.settings.joints.iter().enumerate() {
+            if !on {
+                a.column_mut(j).fill(0.0);
+            }
+        }
+        a.columns_mut(NU, NQP - NU).fill(0.0);
+        let aw = SMatrix::<f64, NQP, NM>::from_fn(|i, r| a[(r, i)] * w[r]);
+        let mut normal = aw * a;
+        let mut rhs = aw * residual;
+        if let Some(innovation) = readings.acceleration_innovation {
+            let wa = self.settings.acceleration_weight;
+            let mut au = *elim.qddot_x();
+            for (j, &on) in self.settings.joints.iter().enumerate() {
+                if !on {
+                    au.column_mut(j).fill(0.0);
+                }
+            }
+            au.columns_mut(NU, NQP - NU).fill(0.0);
+            normal += au.transpose() * au * wa;
+            rhs += au.transpose() * innovation * wa;
+        }
+        let scale = (0..NU).map(|i| normal[(i, i)]).sum::<f64>() / NU as f64;
+        if !(scale.is_finite() && scale > 0.0) {
+            return &self.estimate;
+        }
+        for i in 0..NQP {
+            normal[(i, i)] += self.settings.ridge * scale;
+        }
+        let Some(chol) = normal.cholesky() else { return &self.estimate };
+        let step = chol.solve(&rhs);
+        let gain = if self.started { self.settings.gain } else { 1.0 };
+        self.started = true;
+        let max = self.settings.max_nm;
+        for (i, e) in self.estimate.iter_mut().enumerate() {
+            let v = *e + gain * step[i];
+            *e = if v.is_finite() { v.clamp(-max, max) } else { *e };
+        }
+        &self.estimate
+    }
+}
