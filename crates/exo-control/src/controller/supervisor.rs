@@ -405,9 +405,8 @@ impl Controller {
         };
         let t_bez = dc.phase(t).unwrap_or(f64::NAN);
         let ny = dc.ny();
-        let mut last = SVector::<f64, NQP>::zeros();
-        last.as_mut_slice()[..NU].copy_from_slice(&self.command.u);
-        last.as_mut_slice()[NU..].copy_from_slice(&self.command.zeta);
+        let (u, zeta) = (&self.command.u, &self.command.zeta);
+        let last = SVector::<f64, NQP>::from_iterator(u.iter().chain(zeta).copied());
         let qdot_now = SVector::<f64, NV>::from_column_slice(qdot);
         let innovation = self.last_motion.and_then(|(t0, v0, a0)| {
             let dt = t - t0;
