@@ -201,6 +201,13 @@ class Motion:
         """The bounds the motion keeps at its knots (Tables 7, 8, 10, 12, eq. 7-11, polygons):
         one dict a bound side (name, source, side, unit, limit, per_fz, limit_text, scale,
         labels, values, limits)."""
+    def animate(self, path: _PathLike, root: Optional[_PathLike] = None) -> Dict[str, Any]:
+        """Writes an animation of the nominal knots (no run) to ``path`` (``.gif``): the
+        model at the knots' q (interpolated at 25 frames a second), the meta's chair, the
+        knots' ZMP, CoM and forces, each domain's ZMP polygon; the model read under ``root``
+        (default the shipped data). The GIL is released; returns ``path``, ``frames``,
+        ``width``, ``height``, ``fps``. ValueError for a path not ending in ``.gif``,
+        FileNotFoundError for a missing directory or model."""
 
 class Controller:
     """The hybrid sit-to-stand controller of a motion (Fig. 5): one ``step`` a tick.
@@ -323,6 +330,11 @@ class SimulationResult:
     def fault(self) -> _BoolArray: ...
     def write(self, out_dir: _PathLike) -> List[str]:
         """Writes the files of ``exo-sim stand --out out_dir``; returns the paths."""
+    def animate(self, path: _PathLike) -> Dict[str, Any]:
+        """Writes the run's ``animation.gif`` (as ``exo-sim stand``; on rapier without the
+        ideal plant's ghost) to ``path`` (``.gif``; ValueError otherwise, FileNotFoundError for
+        a missing directory), the GIL released; returns ``path``, ``frames``, ``width``,
+        ``height``, ``fps``."""
     def __len__(self) -> int: ...
 
 def simulate(

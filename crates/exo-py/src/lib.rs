@@ -12,6 +12,7 @@
 //! The type stubs are `exo.pyi` next to `Cargo.toml` (maturin ships it as
 //! `exo/__init__.pyi` with `py.typed`).
 
+mod animation;
 mod arrays;
 mod controller;
 mod data;

@@ -227,6 +227,21 @@ impl Motion {
         crate::motion_bounds::to_list(py, &bounds(&self.inner, &limits, total_mass_kg))
     }
 
+    /// Writes an animation of the motion's nominal knots to `path` (a `.gif`), without a run:
+    /// the model the motion names at each knot's q (knots interpolated linearly between, at 25
+    /// frames a second from the first knot to the last), the chair and sitting point of its
+    /// meta, the knots' ZMP and CoM and contact forces, each domain's own ZMP polygon, the
+    /// domain and time in the caption; the views of `exo-sim stand`'s `animation.gif`. The
+    /// model is read under `root` (a directory laid out as the repository; default the data
+    /// shipped with exo). Returns `{"path", "frames", "width", "height", "fps"}`. The GIL is
+    /// released while it draws. Raises ValueError for a path not ending in `.gif`,
+    /// FileNotFoundError for a missing directory or model file.
+    #[pyo3(signature = (path, root = None))]
+    fn animate<'py>(&self, py: Python<'py>, path: PathBuf, root: Option<PathBuf>) -> PyResult<Bound<'py, PyDict>> {
+        let (motion, root) = (self.inner.clone(), crate::data::root_or_nominal(root)?);
+        crate::animation::animate(py, path, move |p| exo_sim::outputs::animation::write_motion(&motion, &root, p))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "exo.Motion({:?}, domains=[{}], duration={:.3} s)",

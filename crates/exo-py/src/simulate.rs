@@ -180,7 +180,8 @@ pub(crate) fn simulate(
 /// `fallback`, `fault`.
 ///
 /// `write(out_dir)` writes the files of `exo-sim stand --out out_dir` (`summary.json`,
-/// `report.md`, the PNG plots, `run.mcap`).
+/// `report.md`, `animation.gif`, the PNG plots, `run.mcap`); `animate(path)` the animation
+/// alone.
 #[pyclass(module = "exo", frozen)]
 pub struct SimulationResult {
     run: Arc<Run>,
@@ -405,7 +406,7 @@ impl SimulationResult {
     }
 
     /// Writes the files of `exo-sim stand --out out_dir` into `out_dir` (created if needed):
-    /// `summary.json`, `report.md`, the PNG plots and `run.mcap` (Foxglove). Returns the paths
+    /// `summary.json`, `report.md`, `animation.gif`, the PNG plots and `run.mcap` (Foxglove). Returns the paths
     /// written. The GIL is released while it writes.
     fn write(&self, py: Python<'_>, out_dir: PathBuf) -> PyResult<Vec<String>> {
         let (run, summary, root) = (self.run.clone(), self.summary.clone(), self.root.clone());
@@ -419,6 +420,17 @@ impl SimulationResult {
             .map_err(|m| SimulationError::new_err(format!("internal error (a panic): {m}")))?
             .map_err(write_err)?;
         Ok(files.iter().map(|f| f.display().to_string()).collect())
+    }
+
+    /// Writes the run's animation to `path` (a `.gif`): the `animation.gif` of
+    /// `exo-sim stand` for this run (25 frames a second at real speed, side and front views;
+    /// a rapier run without the ideal plant's ghost, which `stand` adds from its own reference
+    /// run). Returns `{"path", "frames", "width", "height", "fps"}`. The GIL is released while
+    /// it draws. Raises ValueError for a path not ending in `.gif`, FileNotFoundError for a
+    /// missing directory.
+    fn animate<'py>(&self, py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+        let run = self.run.clone();
+        crate::animation::animate(py, path, move |p| exo_sim::outputs::animation::write(&run, None, p))
     }
 
     fn __len__(&self) -> usize {

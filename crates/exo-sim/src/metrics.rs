@@ -139,8 +139,9 @@ pub struct QpSummary {
     pub sensor_faults: usize,
 }
 
-/// The `summary.json` of a run (every field documented in the README).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// The `summary.json` of a run (every field documented in the README). `Default` is an empty
+/// summary (for tests that rank summaries).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Summary {
     /// `chair-to-stand` or `chair-to-crouch-to-stand`: the motion the controller ran (its
     /// meta name, hyphenated; a pinned `--motion-file` is named by its file, not by `--motion`).

@@ -54,7 +54,8 @@ pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 /// Writes `summary.json`, `report.md`, the plots and `run.mcap` into `dir` (created if
 /// needed); returns the files written. `root` is the repository (the URDFs the log names).
 /// With `reference` (the same scenario on the other plant) the report adds their differences;
-/// with `animate`, `animation.gif` opens the report.
+/// with `animate`, `animation.gif` opens the report (the reference drawn underneath as a
+/// ghost).
 pub fn write_all(
     run: &Run,
     summary: &Summary,
@@ -70,7 +71,8 @@ pub fn write_all(
     files.push(json);
     let gif = dir.join("animation.gif");
     let animation = match animate {
-        true => Some((animation::write(run, &gif)?, gif)),
+        // The reference run as a ghost (a rapier run's ideal plant).
+        true => Some((animation::write(run, reference, &gif)?, gif)),
         false => None,
     };
     let mut plots = plots::draw_all(run, dir)?;
@@ -184,15 +186,16 @@ fn report_markdown(
     let mut out = String::new();
     let _ = writeln!(out, "# Closed-loop run: {}\n", s.motion);
     if let Some((a, file)) = animation {
-        let caption = format!(
-            "The run at real speed ({} frames, {} a second): side view from the right and front view, \
+        let caption =
+            format!(
+                "The run at real speed ({} frames, {} a second): side view from the right and front view, \
              the left side blue, the right red, the CoM orange, the ZMP a green triangle over the \
              stage's support polygon (green band: its extent in x, resp. y), contact forces \
              magenta ({} N per m)",
-            a.frames,
-            animation::FPS,
-            animation::NEWTONS_PER_M
-        );
+                a.frames,
+                animation::FPS,
+                animation::NEWTONS_PER_M
+            ) + if a.ghost { "; lighter, underneath: the ideal plant's run of the same scenario" } else { "" };
         let _ = writeln!(out, "![{caption}]({file})\n\n*{caption}.*\n");
     }
     let _ = writeln!(out, "**{}**\n", verdict(s));

@@ -7,6 +7,7 @@
 //! - [`analysis`]: the ranges of operability, the baseline comparison, the paper's conclusions
 //!   checked one by one, and `robustness.json`;
 //! - [`paper`]: the paper's values;
+//! - [`worst`]: the worst failed cases, re-run at full fidelity and animated;
 //! - `report`, `plots`: `REPORT.md` and its PNGs.
 
 pub mod analysis;
@@ -15,6 +16,7 @@ pub mod paper;
 mod plots;
 mod report;
 pub mod trace;
+pub mod worst;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -280,18 +282,21 @@ impl Study {
         self.of(motion, test).find(|r| r.case.key == key)
     }
 
-    /// Writes `robustness.json`, `REPORT.md` and the plots into `dir` (`root`: the repository);
-    /// returns the files.
+    /// Writes `robustness.json`, `REPORT.md`, the plots and the animations of the worst failed
+    /// cases (re-run at full fidelity, [`worst`]) into `dir` (`root`: the repository); returns
+    /// the files.
     pub fn write(&self, dir: &Path, root: &Path) -> Result<Vec<PathBuf>, RobustnessError> {
         std::fs::create_dir_all(dir).map_err(|source| WriteError::Io { path: dir.to_path_buf(), source })?;
         let json = dir.join("robustness.json");
         let text = serde_json::to_string_pretty(&analysis::json(self)).map_err(WriteError::Json)?;
         crate::outputs::write_file(&json, (text + "\n").as_bytes())?;
         let plots = plots::draw_all(self, root, dir)?;
+        let worst = worst::animate(self, root, dir)?;
         let md = dir.join("REPORT.md");
-        crate::outputs::write_file(&md, report::markdown(self, &plots).as_bytes())?;
+        crate::outputs::write_file(&md, report::markdown(self, &plots, &worst).as_bytes())?;
         let mut files = vec![json, md];
         files.extend(plots.into_iter().map(|(p, _)| p));
+        files.extend(worst.into_iter().map(|w| w.gif));
         Ok(files)
     }
 }

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use super::analysis::{self, interval, Verdict};
 use super::cases::Test;
 use super::paper::{self, Metric};
+use super::worst::{largest_violation, WorstCase};
 use super::{CaseRun, Study};
 use crate::metrics::{Summary, COM_NOT_OVER_FEET, FINAL_COM_HEIGHT_FRACTION, JOINT_TOLERANCE_DEG};
 
@@ -289,7 +290,7 @@ fn contact_section(out: &mut String, study: &Study) {
 }
 
 /// The report's Markdown; `plots` are (file, caption) pairs in the same directory.
-pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
+pub fn markdown(study: &Study, plots: &[(PathBuf, String)], worst: &[WorstCase]) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "# Robustness study (Sections VI-C, VII, VIII)\n");
     let _ = writeln!(
@@ -378,6 +379,7 @@ pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
 
     fault_section(&mut out, study);
     contact_section(&mut out, study);
+    worst_section(&mut out, worst);
 
     let _ = writeln!(out, "\n## Section VI-C: stability of SP\n");
     for (m, s) in &study.stability {
@@ -393,4 +395,43 @@ pub fn markdown(study: &Study, plots: &[(PathBuf, String)]) -> String {
         }
     }
     out
+}
+
+/// The animations of the worst failed cases, each with its study verdict and its re-run's.
+fn worst_section(out: &mut String, worst: &[WorstCase]) {
+    if worst.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "\n## The worst failed cases, animated\n");
+    let _ = writeln!(
+        out,
+        "The {} failed runs with the largest violation (the largest friction-cone excess of a foot or the \
+         chair, N; a case two tables share counted once; `robustness::worst`), re-run at full fidelity \
+         ({} plant substeps a tick as `exo-sim stand`, not the study's {}) and animated as `exo-sim stand` \
+         does.\n",
+        worst.len(),
+        crate::closed_loop::RunSettings::default().plant.substeps,
+        super::STUDY_SUBSTEPS
+    );
+    for (k, w) in worst.iter().enumerate() {
+        let name = w.gif.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        let verdict = |s: &crate::metrics::Summary| match s.success {
+            true => "SUCCESS".to_string(),
+            false => format!("FAILED: {}", s.failures.join("; ")),
+        };
+        let caption = format!(
+            "{}. `{}`: largest violation {:.4e} N in the study, {:.4e} N re-run at full fidelity ({} frames)",
+            k + 1,
+            w.name,
+            largest_violation(&w.study),
+            largest_violation(&w.rerun),
+            w.frames
+        );
+        let _ = writeln!(
+            out,
+            "![{caption}]({name})\n\n*{caption}.* Study: {}. Re-run: {}.\n",
+            verdict(&w.study),
+            verdict(&w.rerun)
+        );
+    }
 }

@@ -1,8 +1,9 @@
 //! One picture of the animation: the chair and its seat, the ground, the stage's support
 //! polygon (its x extent in the side view, its y extent in the front view, as a band on the
-//! ground line), the exo-system's figure, the contact forces as arrows, the ZMP and the CoM,
-//! under a caption with the time and the stage. Drawn with plotters into an RGB buffer, in
-//! the colours of [`PALETTE`] (text is antialiased in its greys).
+//! ground line), a ghost figure if any (lighter, underneath), the exo-system's figure, the
+//! contact forces as arrows, the ZMP and the CoM, under a caption with the time and the
+//! stage. Drawn with plotters into an RGB buffer, in the colours of [`PALETTE`] (text is
+//! antialiased in its greys); everything is clipped to its view.
 
 use exo_control::controller::Phase;
 use plotters::prelude::*;
@@ -12,7 +13,7 @@ use super::view::{Layout, View};
 
 /// Every colour a frame uses (the GIF's palette): white, nine greys to black for text, then
 /// the figure's colours.
-pub const PALETTE: [(u8, u8, u8); 18] = [
+pub const PALETTE: [(u8, u8, u8); 21] = [
     (255, 255, 255),
     (224, 224, 224),
     (192, 192, 192),
@@ -31,6 +32,9 @@ pub const PALETTE: [(u8, u8, u8); 18] = [
     ZMP,
     POLYGON,
     FORCE,
+    GHOST_LEFT,
+    GHOST_RIGHT,
+    GHOST_CENTRE,
 ];
 /// The left side (blue).
 pub const LEFT: (u8, u8, u8) = (31, 119, 180);
@@ -50,6 +54,12 @@ pub const ZMP: (u8, u8, u8) = (0, 140, 0);
 pub const POLYGON: (u8, u8, u8) = (160, 220, 160);
 /// Contact forces (magenta).
 pub const FORCE: (u8, u8, u8) = (220, 0, 180);
+/// The ghost's left side (light blue).
+pub const GHOST_LEFT: (u8, u8, u8) = (170, 200, 235);
+/// The ghost's right side (light red).
+pub const GHOST_RIGHT: (u8, u8, u8) = (245, 170, 170);
+/// The ghost's torso (light grey).
+pub const GHOST_CENTRE: (u8, u8, u8) = (200, 200, 200);
 
 /// What stays the same over a run.
 #[derive(Debug, Clone)]
@@ -62,10 +72,12 @@ pub struct Scene {
     pub seat_x: (f64, f64),
     /// The seat's y extent, m.
     pub seat_y: (f64, f64),
-    /// SP_both and SP_feet (x, y vertices), the stage's support polygon.
-    pub polygons: [Vec<[f64; 2]>; 2],
+    /// The support polygons a shot can name (x, y vertices).
+    pub polygons: Vec<Vec<[f64; 2]>>,
     /// Newtons a metre of arrow.
     pub newtons_per_m: f64,
+    /// Whether the shots carry a ghost (the legend names it).
+    pub ghost: bool,
     /// Whether text can be drawn (a font was found).
     pub text: bool,
 }
@@ -75,10 +87,12 @@ pub struct Scene {
 pub struct Shot<'a> {
     /// Time, s.
     pub t: f64,
-    /// The controller's stage.
-    pub phase: Phase,
-    /// The figure.
-    pub pose: &'a Pose,
+    /// The caption's stage (`stage: stand 1`, `domain: sitting`).
+    pub stage: &'a str,
+    /// The figure (`None`: the state is not finite; the caption says so).
+    pub pose: Option<&'a Pose>,
+    /// The ghost's figure, drawn underneath.
+    pub ghost: Option<&'a Pose>,
     /// The centre of mass, m.
     pub com: [f64; 3],
     /// The ZMP (x, y), m.
@@ -86,6 +100,8 @@ pub struct Shot<'a> {
     /// The forces at the right sole, the left sole and the sitting point (world axes, N;
     /// the chair's zero when standing).
     pub forces: [[f64; 3]; 3],
+    /// The index in [`Scene::polygons`] of the stage's support polygon.
+    pub polygon: usize,
 }
 
 /// The stage's name as the report writes it.
@@ -131,7 +147,8 @@ pub fn draw_moving(buffer: &mut [u8], scene: &Scene, shot: &Shot) -> Result<(), 
         moving_view(&area, scene, shot, &view).map_err(|e| e.to_string())?;
     }
     if scene.text {
-        let title = format!("t = {:.2} s    stage: {}", shot.t, stage_name(shot.phase));
+        let missing = if shot.pose.is_none() { "    (state not finite)" } else { "" };
+        let title = format!("t = {:.2} s    {}{missing}", shot.t, shot.stage);
         area.draw(&Text::new(title, (8, 4), ("sans-serif", 17.0).into_font().color(&BLACK)))
             .map_err(|e| e.to_string())?;
     }
@@ -149,8 +166,12 @@ fn on(view: &View, v: f64, z: f64) -> [f64; 3] {
     }
 }
 
+/// Segment `a`-`b` clipped to `view`.
 fn line(area: &Area, view: &View, a: [f64; 3], b: [f64; 3], c: (u8, u8, u8), w: u32) -> DrawResult {
-    area.draw(&PathElement::new(vec![view.pixel(a), view.pixel(b)], rgb(c).stroke_width(w)))
+    match view.segment(a, b) {
+        Some((p, q)) => area.draw(&PathElement::new(vec![p, q], rgb(c).stroke_width(w))),
+        None => Ok(()),
+    }
 }
 
 fn still_view(area: &Area, scene: &Scene, view: &View) -> DrawResult {
@@ -165,55 +186,81 @@ fn still_view(area: &Area, scene: &Scene, view: &View) -> DrawResult {
     Ok(())
 }
 
-fn moving_view(area: &Area, scene: &Scene, shot: &Shot, view: &View) -> DrawResult {
-    let h = view.axis;
-    let px = |p: [f64; 3]| view.pixel(p);
-    // The stage's support polygon: its extent along this view's axis, below the ground line.
-    let polygon = &scene.polygons[usize::from(!matches!(shot.phase, Phase::Sitting | Phase::Stand1))];
-    if let (Some(a), Some(b)) =
-        (polygon.iter().map(|v| v[h]).reduce(f64::min), polygon.iter().map(|v| v[h]).reduce(f64::max))
-    {
-        let (p, q) = (px(on(view, a, 0.0)), px(on(view, b, 0.0)));
-        area.draw(&Rectangle::new([(p.0, p.1 + 2), (q.0, q.1 + 7)], rgb(POLYGON).filled()))?;
-    }
-    // The figure: the far side first (the left leg in the side view from the right), the
-    // torso last (the arms hang beside it); arms thinner than legs.
-    for side in [Side::Left, Side::Right, Side::Centre] {
-        let colour = match side {
-            Side::Left => LEFT,
-            Side::Right => RIGHT,
-            Side::Centre => CENTRE,
-        };
-        for (a, b, _, limb) in shot.pose.segments.iter().filter(|s| s.2 == side) {
-            line(area, view, *a, *b, colour, if *limb == Limb::Arm { 2 } else { 4 })?;
+/// How a figure is drawn: its colours (left, right, centre) and line widths (legs and torso,
+/// arms, soles; px).
+struct Pen {
+    colours: [(u8, u8, u8); 3],
+    widths: (u32, u32, u32),
+}
+
+/// The run's figure.
+const FIGURE: Pen = Pen { colours: [LEFT, RIGHT, CENTRE], widths: (4, 2, 3) };
+/// The ghost: lighter and wider, so that where it agrees with the figure it shows as a halo
+/// around it and where it does not it stands apart.
+const GHOST: Pen = Pen { colours: [GHOST_LEFT, GHOST_RIGHT, GHOST_CENTRE], widths: (10, 6, 8) };
+
+/// The figure of `pose` with `pen`: the far side first (the left leg in the side view from
+/// the right), the torso last (the arms hang beside it); each sole's outline with round
+/// corners.
+fn figure(area: &Area, view: &View, pose: &Pose, pen: &Pen) -> DrawResult {
+    let (body, arm, sole_width) = pen.widths;
+    for (k, side) in [Side::Left, Side::Right, Side::Centre].into_iter().enumerate() {
+        let colour = pen.colours[k];
+        for (a, b, _, limb) in pose.segments.iter().filter(|s| s.2 == side) {
+            line(area, view, *a, *b, colour, if *limb == Limb::Arm { arm } else { body })?;
         }
-        let k = match side {
-            Side::Right => 0,
-            Side::Left => 1,
+        let sole = match side {
+            Side::Right => &pose.soles[0],
+            Side::Left => &pose.soles[1],
             Side::Centre => continue,
         };
-        let corners: Vec<(i32, i32)> = shot.pose.soles[k].iter().map(|c| px(*c)).collect();
-        let mut closed = corners.clone();
-        closed.push(corners[0]);
-        area.draw(&PathElement::new(closed, rgb(colour).stroke_width(3)))?;
+        for c in 0..4 {
+            line(area, view, sole[c], sole[(c + 1) % 4], colour, sole_width)?;
+        }
         // Round corners: a thick line leaves its end pixels open.
-        for c in corners {
-            area.draw(&Circle::new(c, 2, rgb(colour).filled()))?;
+        for c in sole.iter().filter_map(|c| view.marker(*c)) {
+            area.draw(&Circle::new(c, sole_width as i32 / 2 + 1, rgb(colour).filled()))?;
         }
     }
+    Ok(())
+}
+
+fn moving_view(area: &Area, scene: &Scene, shot: &Shot, view: &View) -> DrawResult {
+    let h = view.axis;
+    // The stage's support polygon: its extent along this view's axis, below the ground line.
+    if let Some(polygon) = scene.polygons.get(shot.polygon) {
+        if let (Some(a), Some(b)) =
+            (polygon.iter().map(|v| v[h]).reduce(f64::min), polygon.iter().map(|v| v[h]).reduce(f64::max))
+        {
+            let (p, q) = (view.pixel(on(view, a, 0.0)), view.pixel(on(view, b, 0.0)));
+            area.draw(&Rectangle::new([(p.0, p.1 + 2), (q.0, q.1 + 7)], rgb(POLYGON).filled()))?;
+        }
+    }
+    if let Some(ghost) = shot.ghost {
+        figure(area, view, ghost, &GHOST)?;
+    }
+    let Some(pose) = shot.pose else { return Ok(()) };
+    figure(area, view, pose, &FIGURE)?;
     // Contact forces.
-    let origins = [shot.pose.sole_centres[0], shot.pose.sole_centres[1], shot.pose.sitting_point];
+    let origins = [pose.sole_centres[0], pose.sole_centres[1], pose.sitting_point];
     for (o, f) in origins.iter().zip(&shot.forces) {
         let tip = [0, 1, 2].map(|i| o[i] + f[i] / scene.newtons_per_m);
-        arrow(area, px(*o), px(tip))?;
+        if let Some((a, b)) = view.segment(*o, tip) {
+            arrow(area, a, b)?;
+        }
     }
     // Seat point, ZMP, CoM.
-    area.draw(&Circle::new(px(shot.pose.sitting_point), 5, rgb(SEAT_POINT).filled()))?;
-    let (zx, zy) = px([shot.zmp[0], shot.zmp[1], 0.0]);
-    area.draw(&Polygon::new(vec![(zx, zy - 9), (zx - 6, zy + 2), (zx + 6, zy + 2)], rgb(ZMP).filled()))?;
-    let c = px(shot.com);
-    area.draw(&Circle::new(c, 7, rgb(COM).filled()))?;
-    area.draw(&Circle::new(c, 7, BLACK.stroke_width(1)))
+    if let Some(p) = view.marker(pose.sitting_point) {
+        area.draw(&Circle::new(p, 5, rgb(SEAT_POINT).filled()))?;
+    }
+    if let Some((zx, zy)) = view.marker([shot.zmp[0], shot.zmp[1], 0.0]) {
+        area.draw(&Polygon::new(vec![(zx, zy - 9), (zx - 6, zy + 2), (zx + 6, zy + 2)], rgb(ZMP).filled()))?;
+    }
+    if let Some(c) = view.marker(shot.com) {
+        area.draw(&Circle::new(c, 7, rgb(COM).filled()))?;
+        area.draw(&Circle::new(c, 7, BLACK.stroke_width(1)))?;
+    }
+    Ok(())
 }
 
 /// An arrow from `a` to `b` (pixels); nothing below 3 px.
@@ -250,6 +297,16 @@ fn legend(area: &Area, scene: &Scene) -> DrawResult {
         let width = area.estimate_text_size(label, &style).map_or(7 * label.len() as u32, |s| s.0);
         area.draw(&Text::new(label, (x, 24), style))?;
         x += 12 + width as i32;
+    }
+    if scene.ghost {
+        // Right of the caption's first row: the ghost's swatch and name.
+        let (swatch, name) = (font(13.0, GHOST_RIGHT), font(13.0, (64, 64, 64)));
+        let text = " the ideal plant's run (wide, light)";
+        let sw = area.estimate_text_size("\u{25ac}\u{25ac}", &swatch).map_or(20, |s| s.0) as i32;
+        let tw = area.estimate_text_size(text, &name).map_or(7 * text.len() as u32, |s| s.0) as i32;
+        let x = l.size.0 as i32 - 8 - tw - sw;
+        area.draw(&Text::new("\u{25ac}\u{25ac}", (x, 6), swatch))?;
+        area.draw(&Text::new(text, (x + sw, 6), name))?;
     }
     let label_row = l.caption as i32 + 1;
     area.draw(&Text::new("side (from the right)", (l.side.left, label_row), font(12.0, (96, 96, 96))))?;

@@ -1,6 +1,9 @@
 //! The world -> pixel map of the animation: a side view (x-z, seen from the right: x forward
 //! to the right) and a front view (y-z, seen from in front: the body's left on the right),
-//! side by side at one scale, below a caption. The axes are fitted once to a run's extent.
+//! side by side at one scale, below a caption. The axes are fitted once to a run's extent;
+//! what lies outside a view is clipped to it ([`View::segment`], [`View::marker`]), so a run
+//! that diverges draws nothing across the other view and no huge pixel coordinates reach
+//! the rasteriser.
 
 /// An axis-aligned box of the world, m.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +36,16 @@ impl Bounds {
     pub fn grown(&self, margin: f64) -> Bounds {
         Bounds { min: self.min.map(|v| v - margin), max: self.max.map(|v| v + margin) }
     }
+
+    /// The part of this box inside `limit` (each axis clamped to `limit`'s range).
+    pub fn within(&self, limit: &Bounds) -> Bounds {
+        let mut b = *self;
+        for i in 0..3 {
+            b.min[i] = self.min[i].clamp(limit.min[i], limit.max[i]);
+            b.max[i] = self.max[i].clamp(limit.min[i], limit.max[i]);
+        }
+        b
+    }
 }
 
 /// One view: world axis `axis` (0: x, 1: y) to the right, z up.
@@ -48,6 +61,8 @@ pub struct View {
     pub range: (f64, f64),
     /// The highest z shown, m.
     pub z_max: f64,
+    /// The lowest z shown, m.
+    pub z_min: f64,
     /// Pixels a metre.
     pub scale: f64,
 }
@@ -55,9 +70,57 @@ pub struct View {
 impl View {
     /// The pixel (column, row) of world point `p` (rounded to the nearest pixel).
     pub fn pixel(&self, p: [f64; 3]) -> (i32, i32) {
-        let x = self.left as f64 + (p[self.axis] - self.range.0) * self.scale;
-        let y = self.top as f64 + (self.z_max - p[2]) * self.scale;
+        let (x, y) = self.exact(p);
         (x.round() as i32, y.round() as i32)
+    }
+
+    /// The unrounded pixel coordinates of `p`.
+    fn exact(&self, p: [f64; 3]) -> (f64, f64) {
+        (
+            self.left as f64 + (p[self.axis] - self.range.0) * self.scale,
+            self.top as f64 + (self.z_max - p[2]) * self.scale,
+        )
+    }
+
+    /// The view's pixel rectangle, (left, top, right, bottom).
+    fn rect(&self) -> (f64, f64, f64, f64) {
+        let (l, t) = (self.left as f64, self.top as f64);
+        (l, t, l + (self.range.1 - self.range.0) * self.scale, t + (self.z_max - self.z_min) * self.scale)
+    }
+
+    /// The pixel of `p` if it lies in the view (`None` outside it or not finite).
+    pub fn marker(&self, p: [f64; 3]) -> Option<(i32, i32)> {
+        let (x, y) = self.exact(p);
+        let (l, t, r, b) = self.rect();
+        (x >= l && x <= r && y >= t && y <= b).then(|| (x.round() as i32, y.round() as i32))
+    }
+
+    /// The pixels of segment `a`-`b` clipped to the view (Liang-Barsky); `None` if no part of
+    /// it lies inside or a point is not finite.
+    pub fn segment(&self, a: [f64; 3], b: [f64; 3]) -> Option<((i32, i32), (i32, i32))> {
+        let (p, q) = (self.exact(a), self.exact(b));
+        if ![p.0, p.1, q.0, q.1].iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let (l, t, r, bottom) = self.rect();
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let (mut s0, mut s1) = (0.0_f64, 1.0_f64);
+        for (den, num) in [(-dx, p.0 - l), (dx, r - p.0), (-dy, p.1 - t), (dy, bottom - p.1)] {
+            if den == 0.0 {
+                if num < 0.0 {
+                    return None;
+                }
+            } else {
+                let s = num / den;
+                if den < 0.0 {
+                    s0 = s0.max(s);
+                } else {
+                    s1 = s1.min(s);
+                }
+            }
+        }
+        let at = |s: f64| ((p.0 + s * dx).round() as i32, (p.1 + s * dy).round() as i32);
+        (s0 <= s1).then(|| (at(s0), at(s1)))
     }
 
     /// The view's width in pixels.
@@ -99,6 +162,7 @@ impl Layout {
             top,
             range: (bounds.min[0] - short / 2.0, bounds.max[0] + short / 2.0),
             z_max: bounds.max[2],
+            z_min: bounds.min[2],
             scale,
         };
         let front = View { axis: 1, left: 2 * GAP + side.width(), range: (bounds.min[1], bounds.max[1]), ..side };
@@ -127,5 +191,26 @@ mod tests {
         assert_eq!(wide.size.0, 600);
         assert_eq!(wide.side.pixel([-0.5 - 0.4, 0.0, 1.6]), (GAP, 40 + GAP));
         assert_eq!(wide.front.pixel([0.0, -0.3, 0.0]).0, 600 - GAP - 138);
+    }
+
+    #[test]
+    fn segments_and_markers_are_clipped_to_their_view() {
+        let b = Bounds { min: [-0.5, -0.3, 0.0], max: [0.5, 0.3, 1.6] };
+        let side = Layout::fit(&b, (800, 440), 0, 40).side;
+        // Inside: unchanged.
+        let (a, c) = ([-0.2, 0.0, 0.4], [0.3, 0.0, 1.2]);
+        assert_eq!(side.segment(a, c), Some((side.pixel(a), side.pixel(c))));
+        // Through the top edge, far beyond it: cut at z = 1.6.
+        let (p, q) = side.segment([0.0, 0.0, 0.8], [0.0, 0.0, 1e12]).expect("inside part");
+        assert_eq!((p, q), (side.pixel([0.0, 0.0, 0.8]), side.pixel([0.0, 0.0, 1.6])));
+        // Wholly outside, or not finite: nothing.
+        assert_eq!(side.segment([2.0, 0.0, 0.1], [3.0, 0.0, 0.2]), None);
+        assert_eq!(side.segment([0.0, 0.0, f64::NAN], [0.0, 0.0, 0.2]), None);
+        assert_eq!(side.marker([0.0, 0.0, 0.8]), Some(side.pixel([0.0, 0.0, 0.8])));
+        assert_eq!(side.marker([0.0, 0.0, -0.1]), None);
+        // A box clamped into a limit.
+        let limit = Bounds { min: [-1.0; 3], max: [1.0; 3] };
+        let wild = Bounds { min: [-1e9, -0.2, 0.0], max: [0.4, 1e40, 0.5] };
+        assert_eq!(wild.within(&limit), Bounds { min: [-1.0, -0.2, 0.0], max: [0.4, 1.0, 0.5] });
     }
 }
