@@ -292,13 +292,16 @@ fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
+    let writing = std::time::Instant::now();
     let files = study.write(&args.out, &root).map_err(|e| e.to_string())?;
     println!(
-        "{} cases ({} runs) on {} threads in {:.1} s",
+        "{} cases ({} runs) on {} threads in {:.1} s; the report, its plots and the worst failed cases \
+         re-run and animated in {:.1} s",
         study.runs.len(),
         study.simulated,
         study.threads,
-        study.wall_s
+        study.wall_s,
+        writing.elapsed().as_secs_f64()
     );
     for c in robustness::analysis::conclusions(&study) {
         println!("{:>15}: {:?}: {}", c.key, c.verdict, c.evidence);

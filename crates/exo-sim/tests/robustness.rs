@@ -8,6 +8,7 @@ use exo_sim::closed_loop::{simulate, RunSettings};
 use exo_sim::metrics::summarize;
 use exo_sim::robustness::analysis::{conclusions, json, Verdict};
 use exo_sim::robustness::cases::{Selection, Test};
+use exo_sim::robustness::worst::{worst_failed, WORST};
 use exo_sim::robustness::{run, Study, StudyOptions, STUDY_SUBSTEPS};
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity};
 
@@ -176,6 +177,24 @@ fn the_report_and_its_files_are_written() {
     let j: serde_json::Value = serde_json::from_str(&text).expect("parse");
     assert_eq!(j["study"]["selection"], "reduced");
     assert!(files.iter().all(|f| f.exists()));
+    // The worst failed cases, animated and shown: as many as failed (at most three), their
+    // GIFs in the report in the order of their ranking.
+    let worst = worst_failed(&study().runs, WORST);
+    assert_eq!(worst.len(), WORST.min(study().runs.iter().filter(|r| !r.summary.success).count()));
+    assert!(report.contains("## The worst failed cases, animated"));
+    let mut at = 0;
+    for (k, r) in worst.iter().enumerate() {
+        let gif = files
+            .iter()
+            .find(|f| f.file_name().is_some_and(|n| n.to_string_lossy().starts_with(&format!("worst_{}_", k + 1))));
+        let gif = gif.expect("the case's GIF");
+        assert_eq!(std::fs::read(gif).expect("gif")[..6], *b"GIF89a");
+        let shown = report[at..]
+            .find(&format!("]({})", gif.file_name().expect("name").to_string_lossy()))
+            .expect("in the report");
+        at += shown;
+        assert!(report[..at].contains(&r.name()), "{}", r.name());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
