@@ -1,7 +1,8 @@
 //! The report's animations of the study's worst failed cases: the failed runs ranked by their
 //! [`largest_violation`], the first [`WORST`] re-run at full fidelity (the study's settings
 //! with `exo-sim stand`'s plant substeps, not the study's one-substep shortcut,
-//! [`super::STUDY_SUBSTEPS`]) and animated into the report's directory.
+//! [`super::STUDY_SUBSTEPS`]) and animated into the report's directory as `exo-sim stand`
+//! animates a run (a rapier case with the ideal plant's run as its ghost).
 
 use std::path::{Path, PathBuf};
 
@@ -11,6 +12,7 @@ use super::{case_name, controller_settings, CaseRun, RobustnessError, Study};
 use crate::closed_loop::{simulate, RunSettings};
 use crate::metrics::{summarize, Summary};
 use crate::outputs::animation;
+use crate::plants::PlantKind;
 
 /// How many of the worst failed cases the report animates.
 pub const WORST: usize = 3;
@@ -98,8 +100,18 @@ pub fn animate(study: &Study, root: &Path, dir: &Path) -> Result<Vec<WorstCase>,
                     .map_err(|source| RobustnessError::Sim { case: name.clone(), source: Box::new(source) })?;
                 let rerun = summarize(&run, root, &model)
                     .map_err(|source| RobustnessError::Metrics { case: name.clone(), source })?;
+                // On rapier, the ideal plant's run of the scenario as the ghost, as `stand` draws it.
+                let ghost = match r.case.plant {
+                    PlantKind::Rapier => {
+                        let ideal = RunSettings { plant_kind: PlantKind::Ideal, ..settings };
+                        Some(simulate(root, &r.case.scenario, &ideal, &mut |_| {}).map_err(|source| {
+                            RobustnessError::Sim { case: format!("{name} (ideal plant)"), source: Box::new(source) }
+                        })?)
+                    }
+                    PlantKind::Ideal => None,
+                };
                 let gif = dir.join(format!("worst_{}_{}.gif", k + 1, file_stem(&name)));
-                let made = animation::write(&run, None, &gif).map_err(|e| RobustnessError::Case {
+                let made = animation::write(&run, ghost.as_ref(), &gif).map_err(|e| RobustnessError::Case {
                     case: name.clone(),
                     message: format!("{}: {e}", gif.display()),
                 })?;
@@ -127,13 +139,7 @@ mod tests {
         summary.violations.friction_chair_n = Axes { x: 0.0, y: chair };
         let scenario = Scenario { chair_height: Some(height), user_force: UserForce::Nominal, ..Scenario::default() };
         CaseRun {
-            case: Case {
-                test,
-                key: key.into(),
-                scenario,
-                controller: ControllerChoice::Su,
-                plant: crate::plants::PlantKind::Ideal,
-            },
+            case: Case { test, key: key.into(), scenario, controller: ControllerChoice::Su, plant: PlantKind::Ideal },
             summary,
             trace: Trace::default(),
         }
