@@ -237,8 +237,8 @@ fn a_diverged_run_keeps_its_axes_and_draws_no_figure_where_it_is_not_finite() {
     let made = animation::write_track(&wild, None, &path).expect("animation");
     let (size, delays) = decode(&path);
     assert_eq!((size, delays.len()), (made.size, n));
-    // The axes stop at the limit about the seat (2.5 m up, 2 m forward): the figure keeps at
-    // least half its scale.
+    // The axes ignore the forces and stop at the limit about the seat (2.5 m up): the figure
+    // keeps at least half its scale.
     let layout = Frames::of(&wild, None).expect("frames").scene.layout;
     assert!(layout.side.scale > 0.5 * sane.side.scale, "{} against {} px/m", layout.side.scale, sane.side.scale);
 }

@@ -48,8 +48,9 @@ const SEAT: (f64, f64, f64) = (0.20, 0.30, 0.25);
 /// Room around the run's extent, m.
 const MARGIN: f64 = 0.05;
 /// The most the axes show about the seat point: behind, in front (x), either side (y), and
-/// up (z), m; a run that diverges leaves them (clipped) instead of shrinking the figure.
-const LIMIT: (f64, f64, f64, f64) = (1.5, 2.0, 1.0, 2.5);
+/// of the world's z, below and above the ground, m; a run that diverges leaves them (clipped)
+/// instead of shrinking the figure.
+const LIMIT: (f64, f64, f64, f64, f64) = (1.5, 2.0, 1.0, 0.5, 2.5);
 
 /// The indices of the samples the frames show: frame k the sample nearest `t[0] + k / FPS`,
 /// up to the last sample's time (`t` increasing).
@@ -138,21 +139,20 @@ impl<'t> Frames<'t> {
         let seat = track.seat.or_else(|| poses.iter().flatten().next().map(|p| p.sitting_point)).unwrap_or([0.0; 3]);
         let seat_x = (seat[0] - SEAT.0, seat[0] + SEAT.1);
         let seat_y = (seat[1] - SEAT.2, seat[1] + SEAT.2);
-        // Fixed axes: everything any frame draws, the chair and the ground, within LIMIT of the
-        // seat.
+        // Fixed axes: the figures, CoM and ZMP of every frame, the chair and the ground, within
+        // LIMIT of the seat. Not the force arrows: a diverged run's forces would stretch the
+        // axes to the limit; an arrow that leaves the view is clipped.
         let chair = [[seat_x.0, seat_y.0, 0.0], [seat_x.1, seat_y.1, track.chair_height]];
         let figures = track.moments.iter().zip(&poses).filter_map(|(m, p)| p.as_ref().map(|p| (m, p)));
-        let points = figures.flat_map(|(m, p)| {
-            let tips = m.forces.iter().zip(origins(p)).map(|(f, o)| [0, 1, 2].map(|i| o[i] + f[i] / NEWTONS_PER_M));
-            p.points().chain([m.com, [m.zmp[0], m.zmp[1], 0.0]]).chain(tips).collect::<Vec<_>>()
-        });
+        let points =
+            figures.flat_map(|(m, p)| p.points().chain([m.com, [m.zmp[0], m.zmp[1], 0.0]]).collect::<Vec<_>>());
         let ghost_points = ghosts.iter().flatten().flat_map(|p| p.points().collect::<Vec<_>>());
         let polygon_points = track.polygons.iter().flatten().map(|v| [v[0], v[1], 0.0]);
         let finite = |p: &[f64; 3]| p.iter().all(|v| v.is_finite());
         let all = points.chain(ghost_points).chain(chair).chain(polygon_points).filter(finite);
         let limit = Bounds {
-            min: [seat[0] - LIMIT.0, seat[1] - LIMIT.2, -MARGIN],
-            max: [seat[0] + LIMIT.1, seat[1] + LIMIT.2, LIMIT.3],
+            min: [seat[0] - LIMIT.0, seat[1] - LIMIT.2, -LIMIT.3],
+            max: [seat[0] + LIMIT.1, seat[1] + LIMIT.2, LIMIT.4],
         };
         let bounds = Bounds::of(all)
             .ok_or_else(|| WriteError::Animation("nothing to draw: no frame is finite".into()))?
@@ -213,11 +213,6 @@ impl<'t> Frames<'t> {
         }
         Ok(rgb)
     }
-}
-
-/// Where the forces of a moment act: the sole centres and the sitting point.
-fn origins(p: &Pose) -> [[f64; 3]; 3] {
-    [p.sole_centres[0], p.sole_centres[1], p.sitting_point]
 }
 
 /// Writes the animation of `track` (with `ghost` underneath) to `path`.

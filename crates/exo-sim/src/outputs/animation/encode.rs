@@ -67,6 +67,10 @@ impl Palette {
         let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
         for y in 0..h {
             let (a, b) = (&current[y * w..(y + 1) * w], &prev[y * w..(y + 1) * w]);
+            // Perf: most rows are unchanged, and a whole-row comparison is a memcmp.
+            if a == b {
+                continue;
+            }
             if let Some(first) = (0..w).find(|&x| a[x] != b[x]) {
                 let last = (0..w).rev().find(|&x| a[x] != b[x]).unwrap_or(first);
                 (x0, x1, y0, y1) = (x0.min(first), x1.max(last), y0.min(y), y1.max(y));
