@@ -363,6 +363,12 @@ def test_robustness_returns_the_study_json(tmp_path):
     # The files of `exo-sim robustness --out`, the JSON the same document.
     assert (tmp_path / "REPORT.md").is_file()
     assert json.loads((tmp_path / "robustness.json").read_text()) == study
+    # The worst failed cases' animations (at most three), each shown in the report.
+    failed = sum(not c["success"] for t in study["runs"].values() for m in t.values() for c in m.values())
+    gifs = sorted(p.name for p in tmp_path.glob("worst_*.gif"))
+    assert failed > 0 and 1 <= len(gifs) <= min(3, failed)
+    report = (tmp_path / "REPORT.md").read_text()
+    assert all(f"]({g})" in report for g in gifs)
 
 
 @pytest.mark.parametrize("motions", [["stand-to-chair"], []])
