@@ -367,9 +367,11 @@ def robustness(
     jobs: int = 0,
     out: Optional[_PathLike] = None,
     root: Optional[_PathLike] = None,
+    worst: int = 3,
 ) -> Dict[str, Any]:
     """The robustness study of ``exo-sim robustness`` (Sections VI-C, VII, VIII): every case of
     Tables 2-6 and Section VIII for ``motions`` (default both), ``reduced``: a few per table;
-    ``jobs`` worker threads (0: one per core); ``out``: also write robustness.json, REPORT.md
-    and the plots there. Returns the robustness.json content. The GIL is released while it
+    ``jobs`` worker threads (0: one per core); ``out``: also write robustness.json, REPORT.md,
+    the plots and the animations of the ``worst`` worst failed cases (re-run at full fidelity)
+    there. Returns the robustness.json content. The GIL is released while it
     runs."""

@@ -353,7 +353,8 @@ def test_the_example_writes_its_plots(tmp_path):
 
 def test_robustness_returns_the_study_json(tmp_path):
     # The reduced study of one motion (a few cases per table, ~10 runs, GIL released).
-    study = exo.robustness(["chair-to-stand"], reduced=True, out=tmp_path)
+    # One worst case animated (each is a full-fidelity re-run; the CLI's default is three).
+    study = exo.robustness(["chair-to-stand"], reduced=True, out=tmp_path, worst=1)
     assert study["study"]["selection"] == "reduced"
     assert study["study"]["motions"] == ["chair-to-stand"]
     assert {"runs", "ranges", "baseline", "stability", "conclusions"} <= set(study)
@@ -363,10 +364,10 @@ def test_robustness_returns_the_study_json(tmp_path):
     # The files of `exo-sim robustness --out`, the JSON the same document.
     assert (tmp_path / "REPORT.md").is_file()
     assert json.loads((tmp_path / "robustness.json").read_text()) == study
-    # The worst failed cases' animations (at most three), each shown in the report.
+    # The worst failed case's animation, shown in the report.
     failed = sum(not c["success"] for t in study["runs"].values() for m in t.values() for c in m.values())
     gifs = sorted(p.name for p in tmp_path.glob("worst_*.gif"))
-    assert failed > 0 and 1 <= len(gifs) <= min(3, failed)
+    assert failed > 0 and len(gifs) == 1 and gifs[0].startswith("worst_1_")
     report = (tmp_path / "REPORT.md").read_text()
     assert all(f"]({g})" in report for g in gifs)
 

@@ -14,11 +14,13 @@ use crate::errors::{panic_message, SimulationError};
 
 /// The robustness study (Sections VI-C, VII, VIII of the paper), as ``exo-sim robustness``:
 /// ``motions`` (names, default both), ``reduced`` (a few cases per table), ``jobs`` (worker
-/// threads, 0: one per core), ``out`` (a directory to write ``robustness.json``, ``REPORT.md``
-/// and the plots into, optional), ``root`` (the data; default the nominal set shipped with
-/// exo). Returns the ``robustness.json`` content (fields: the README's "Robustness study").
+/// threads, 0: one per core), ``out`` (a directory to write ``robustness.json``, ``REPORT.md``,
+/// the plots and the animations of the ``worst`` worst failed cases into, optional; ``worst``
+/// default 3, each re-run at full fidelity), ``root`` (the data; default the nominal set shipped
+/// with exo). Returns the ``robustness.json`` content (fields: the README's "Robustness study").
 #[pyfunction]
-#[pyo3(signature = (motions = None, *, reduced = false, jobs = 0, out = None, root = None))]
+#[pyo3(signature = (motions = None, *, reduced = false, jobs = 0, out = None, root = None, worst = exo_sim::robustness::worst::WORST))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn robustness(
     py: Python<'_>,
     motions: Option<Vec<String>>,
@@ -26,10 +28,12 @@ pub(crate) fn robustness(
     jobs: usize,
     out: Option<PathBuf>,
     root: Option<PathBuf>,
+    worst: usize,
 ) -> PyResult<Py<PyAny>> {
     let mut options = StudyOptions {
         selection: if reduced { Selection::Reduced } else { Selection::Full },
         jobs,
+        worst,
         ..StudyOptions::default()
     };
     if let Some(names) = motions {

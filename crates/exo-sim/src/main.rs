@@ -77,6 +77,9 @@ struct RobustnessArgs {
     /// The controller's QP solver in every run: clarabel or embedded.
     #[arg(long, default_value = "clarabel", value_parser = exo_sim::scenario::parse_qp_backend)]
     qp_backend: QpBackend,
+    /// How many of the worst failed cases the report re-runs at full fidelity and animates.
+    #[arg(long, default_value_t = exo_sim::robustness::worst::WORST)]
+    worst: usize,
     /// Output directory.
     #[arg(long, default_value = "out/robustness")]
     out: PathBuf,
@@ -279,6 +282,7 @@ fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     let mut options = StudyOptions {
         selection: if args.reduced { Selection::Reduced } else { Selection::Full },
         jobs: args.jobs,
+        worst: args.worst,
         ..StudyOptions::default()
     };
     if let Some(m) = args.motion {

@@ -51,6 +51,9 @@ pub struct StudyOptions {
     /// objectives and contact rows only). Default: [`RunSettings::default`] with
     /// [`STUDY_SUBSTEPS`] plant substeps.
     pub settings: RunSettings,
+    /// How many of the worst failed cases [`Study::write`] re-runs and animates (default
+    /// [`worst::WORST`]; 0: none).
+    pub worst: usize,
 }
 
 /// RK4 substeps a tick in the study (`exo-sim stand`: 4). One 1 ms step changes no metric of
@@ -70,6 +73,7 @@ impl Default for StudyOptions {
             selection: Selection::Full,
             jobs: 0,
             settings,
+            worst: worst::WORST,
         }
     }
 }

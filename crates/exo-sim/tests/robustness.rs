@@ -8,7 +8,7 @@ use exo_sim::closed_loop::{simulate, RunSettings};
 use exo_sim::metrics::summarize;
 use exo_sim::robustness::analysis::{conclusions, json, Verdict};
 use exo_sim::robustness::cases::{Selection, Test};
-use exo_sim::robustness::worst::{worst_failed, WORST};
+use exo_sim::robustness::worst::worst_failed;
 use exo_sim::robustness::{run, Study, StudyOptions, STUDY_SUBSTEPS};
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity};
 
@@ -161,7 +161,10 @@ fn one_substep_gives_the_summary_of_four() {
 #[test]
 fn the_report_and_its_files_are_written() {
     let dir = std::env::temp_dir().join(format!("exo-robustness-{}", std::process::id()));
-    let files = study().write(&dir, &root()).expect("write");
+    // Two worst cases animated (each a full-fidelity re-run; the CLI's default is three).
+    let mut study = study().clone();
+    study.options.worst = 2;
+    let files = study.write(&dir, &root()).expect("write");
     let report = std::fs::read_to_string(dir.join("REPORT.md")).expect("REPORT.md");
     for heading in [
         "## The paper's conclusions on our model",
@@ -179,8 +182,8 @@ fn the_report_and_its_files_are_written() {
     assert!(files.iter().all(|f| f.exists()));
     // The worst failed cases, animated and shown: as many as failed (at most three), their
     // GIFs in the report in the order of their ranking.
-    let worst = worst_failed(&study().runs, WORST);
-    assert_eq!(worst.len(), WORST.min(study().runs.iter().filter(|r| !r.summary.success).count()));
+    let worst = worst_failed(&study.runs, 2);
+    assert_eq!(worst.len(), 2.min(study.runs.iter().filter(|r| !r.summary.success).count()));
     assert!(report.contains("## The worst failed cases, animated"));
     let mut at = 0;
     for (k, r) in worst.iter().enumerate() {

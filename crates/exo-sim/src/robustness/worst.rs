@@ -1,5 +1,5 @@
 //! The report's animations of the study's worst failed cases: the failed runs ranked by their
-//! [`largest_violation`], the first [`WORST`] re-run at full fidelity (the study's settings
+//! [`largest_violation`], the first few ([`super::StudyOptions::worst`], default [`WORST`]) re-run at full fidelity (the study's settings
 //! with `exo-sim stand`'s plant substeps, not the study's one-substep shortcut,
 //! [`super::STUDY_SUBSTEPS`]) and animated into the report's directory as `exo-sim stand`
 //! animates a run (a rapier case with the ideal plant's run as its ghost).
@@ -14,7 +14,7 @@ use crate::metrics::{summarize, Summary};
 use crate::outputs::animation;
 use crate::plants::PlantKind;
 
-/// How many of the worst failed cases the report animates.
+/// How many of the worst failed cases the report animates by default.
 pub const WORST: usize = 3;
 
 /// A run's largest violation, the key the worst failed cases are ranked by: the largest
@@ -74,8 +74,8 @@ fn file_stem(name: &str) -> String {
     name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' }).collect()
 }
 
-/// Re-runs the [`WORST`] worst failed cases of `study` at full fidelity in parallel and writes
-/// their animations into `dir` as `worst_<rank>_<case>.gif`.
+/// Re-runs the `study.options.worst` worst failed cases of `study` at full fidelity in
+/// parallel and writes their animations into `dir` as `worst_<rank>_<case>.gif`.
 pub fn animate(study: &Study, root: &Path, dir: &Path) -> Result<Vec<WorstCase>, RobustnessError> {
     let model = super::load_nominal(root)?;
     let full = RunSettings::default().plant.substeps;
@@ -83,7 +83,7 @@ pub fn animate(study: &Study, root: &Path, dir: &Path) -> Result<Vec<WorstCase>,
         .num_threads(study.options.jobs)
         .build()
         .map_err(|e| RobustnessError::Threads(e.to_string()))?;
-    let worst = worst_failed(&study.runs, WORST);
+    let worst = worst_failed(&study.runs, study.options.worst);
     pool.install(|| {
         worst
             .par_iter()
