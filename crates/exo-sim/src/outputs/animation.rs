@@ -5,7 +5,7 @@
 //! and the time in the caption; [`FPS`] frames a second at real speed (frame k shows the
 //! sample nearest k / FPS s after the first), encoded with a fixed palette ([`encode`]).
 //! The same pictures animate a motion's nominal knots ([`write_motion`]); a rapier run can
-//! carry the ideal plant's run of its scenario as a ghost drawn underneath ([`write`]). What
+//! carry the ideal plant's run of its scenario as a ghost drawn underneath ([`write()`]). What
 //! each frame shows comes from a [`track::Track`].
 
 pub mod encode;
@@ -70,7 +70,7 @@ pub fn frame_samples(t: &[f64]) -> Vec<usize> {
         .collect()
 }
 
-/// What [`write`] made.
+/// What [`write()`] made.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Animation {
     /// Frames.

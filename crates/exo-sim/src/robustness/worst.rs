@@ -132,9 +132,8 @@ mod tests {
     /// A case of `test`/`key` at `height` whose summary has these friction excesses (feet x,
     /// chair y) and failures.
     fn case(test: Test, key: &str, height: f64, feet: f64, chair: f64, failures: usize) -> CaseRun {
-        let mut summary = Summary::default();
-        summary.success = failures == 0;
-        summary.failures = vec!["x".into(); failures];
+        let mut summary =
+            Summary { success: failures == 0, failures: vec!["x".into(); failures], ..Summary::default() };
         summary.violations.friction_feet_n = Axes { x: feet, y: 0.0 };
         summary.violations.friction_chair_n = Axes { x: 0.0, y: chair };
         let scenario = Scenario { chair_height: Some(height), user_force: UserForce::Nominal, ..Scenario::default() };
