@@ -77,6 +77,9 @@ struct RobustnessArgs {
     /// The controller's QP solver in every run: clarabel or embedded.
     #[arg(long, default_value = "clarabel", value_parser = exo_sim::scenario::parse_qp_backend)]
     qp_backend: QpBackend,
+    /// How many of the worst failed cases the report re-runs at full fidelity and animates.
+    #[arg(long, default_value_t = exo_sim::robustness::worst::WORST)]
+    worst: usize,
     /// Output directory.
     #[arg(long, default_value = "out/robustness")]
     out: PathBuf,
@@ -279,6 +282,7 @@ fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     let mut options = StudyOptions {
         selection: if args.reduced { Selection::Reduced } else { Selection::Full },
         jobs: args.jobs,
+        worst: args.worst,
         ..StudyOptions::default()
     };
     if let Some(m) = args.motion {
@@ -292,13 +296,16 @@ fn robustness(args: RobustnessArgs) -> Result<bool, String> {
     })
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
+    let writing = std::time::Instant::now();
     let files = study.write(&args.out, &root).map_err(|e| e.to_string())?;
     println!(
-        "{} cases ({} runs) on {} threads in {:.1} s",
+        "{} cases ({} runs) on {} threads in {:.1} s; the report, its plots and the worst failed cases \
+         re-run and animated in {:.1} s",
         study.runs.len(),
         study.simulated,
         study.threads,
-        study.wall_s
+        study.wall_s,
+        writing.elapsed().as_secs_f64()
     );
     for c in robustness::analysis::conclusions(&study) {
         println!("{:>15}: {:?}: {}", c.key, c.verdict, c.evidence);

@@ -8,6 +8,7 @@ use exo_sim::closed_loop::{simulate, RunSettings};
 use exo_sim::metrics::summarize;
 use exo_sim::robustness::analysis::{conclusions, json, Verdict};
 use exo_sim::robustness::cases::{Selection, Test};
+use exo_sim::robustness::worst::worst_failed;
 use exo_sim::robustness::{run, Study, StudyOptions, STUDY_SUBSTEPS};
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity};
 
@@ -160,7 +161,10 @@ fn one_substep_gives_the_summary_of_four() {
 #[test]
 fn the_report_and_its_files_are_written() {
     let dir = std::env::temp_dir().join(format!("exo-robustness-{}", std::process::id()));
-    let files = study().write(&dir, &root()).expect("write");
+    // Two worst cases animated (each a full-fidelity re-run; the CLI's default is three).
+    let mut study = study().clone();
+    study.options.worst = 2;
+    let files = study.write(&dir, &root()).expect("write");
     let report = std::fs::read_to_string(dir.join("REPORT.md")).expect("REPORT.md");
     for heading in [
         "## The paper's conclusions on our model",
@@ -176,6 +180,24 @@ fn the_report_and_its_files_are_written() {
     let j: serde_json::Value = serde_json::from_str(&text).expect("parse");
     assert_eq!(j["study"]["selection"], "reduced");
     assert!(files.iter().all(|f| f.exists()));
+    // The worst failed cases, animated and shown: as many as failed (at most three), their
+    // GIFs in the report in the order of their ranking.
+    let worst = worst_failed(&study.runs, 2);
+    assert_eq!(worst.len(), 2.min(study.runs.iter().filter(|r| !r.summary.success).count()));
+    assert!(report.contains("## The worst failed cases, animated"));
+    let mut at = 0;
+    for (k, r) in worst.iter().enumerate() {
+        let gif = files
+            .iter()
+            .find(|f| f.file_name().is_some_and(|n| n.to_string_lossy().starts_with(&format!("worst_{}_", k + 1))));
+        let gif = gif.expect("the case's GIF");
+        assert_eq!(std::fs::read(gif).expect("gif")[..6], *b"GIF89a");
+        let shown = report[at..]
+            .find(&format!("]({})", gif.file_name().expect("name").to_string_lossy()))
+            .expect("in the report");
+        at += shown;
+        assert!(report[..at].contains(&r.name()), "{}", r.name());
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

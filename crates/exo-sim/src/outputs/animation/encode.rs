@@ -1,8 +1,8 @@
 //! The GIF encoding of the animation's frames: one global palette (the frames' colours, every
 //! pixel mapped to its nearest entry through a 15-bit table), and after the first frame only
 //! the rectangle that changed, its unchanged pixels transparent, so a still chair or ground
-//! costs nothing and the file stays small. Frames are drawn, mapped and LZW-compressed in
-//! parallel (rayon), [`CHUNK`] at a time, and written in order.
+//! costs nothing and the file stays small. Frames are drawn, mapped and LZW-compressed
+//! ([`super::lzw`]) in parallel (rayon), [`CHUNK`] at a time, and written in order.
 
 use std::io::Write;
 
@@ -43,6 +43,11 @@ impl Palette {
         Palette { table, nearest, transparent: colours.len() as u8 }
     }
 
+    /// The LZW minimum code size of the palette's indices (the transparent one included).
+    fn min_code_size(&self) -> u8 {
+        (usize::from(self.transparent) + 1).max(4).next_power_of_two().trailing_zeros() as u8
+    }
+
     /// The palette indices of an RGB picture.
     pub fn indices(&self, rgb: &[u8]) -> Vec<u8> {
         let index = |p: &[u8]| ((p[0] as usize >> 3) << 10) | ((p[1] as usize >> 3) << 5) | (p[2] as usize >> 3);
@@ -62,6 +67,10 @@ impl Palette {
         let (mut x0, mut y0, mut x1, mut y1) = (w, h, 0, 0);
         for y in 0..h {
             let (a, b) = (&current[y * w..(y + 1) * w], &prev[y * w..(y + 1) * w]);
+            // Perf: most rows are unchanged, and a whole-row comparison is a memcmp.
+            if a == b {
+                continue;
+            }
             if let Some(first) = (0..w).find(|&x| a[x] != b[x]) {
                 let last = (0..w).rev().find(|&x| a[x] != b[x]).unwrap_or(first);
                 (x0, x1, y0, y1) = (x0.min(first), x1.max(last), y0.min(y), y1.max(y));
@@ -113,7 +122,7 @@ pub fn write_gif<W: Write>(
             .map(|i| {
                 let prev = if i == 0 { previous.as_deref() } else { Some(indices[i - 1].as_slice()) };
                 let mut f = palette.frame(&indices[i], prev, (w, h), delay);
-                f.make_lzw_pre_encoded();
+                f.buffer = super::lzw::encode(&f.buffer, palette.min_code_size()).into();
                 f
             })
             .collect();
