@@ -28,7 +28,7 @@ pub mod user;
 pub mod wiring;
 
 pub use actuation::Actuation;
-pub use record::{Run, Sample};
+pub use record::{ControllerInput, Run, Sample};
 pub use sensing::SensorPath;
 pub use user::UserArms;
 

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use exo_control::controller::{Fallback, Phase};
+use exo_control::controller::{Fallback, Phase, Sensors};
 use exo_control::qp::QpStatus;
 use exo_control::Motion;
 
@@ -59,6 +59,18 @@ pub struct Sample {
     pub fallback: Fallback,
     /// A sensor fault the controller reported.
     pub fault: bool,
+    /// What the controller read this tick and when it was stepped: replaying these into a
+    /// fresh controller of the run's motion and settings repeats its commands.
+    pub input: ControllerInput,
+}
+
+/// One tick's input of [`exo_control::controller::Controller::step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerInput {
+    /// The `t` it was stepped at (the tick's start), s.
+    pub t: f64,
+    /// The frame it read.
+    pub sensors: Sensors,
 }
 
 /// A finished run.

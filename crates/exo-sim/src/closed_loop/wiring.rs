@@ -16,7 +16,7 @@ use exo_dynamics::Model;
 
 use super::actuation::Actuation;
 use super::geometry::Geometry;
-use super::record::Sample;
+use super::record::{ControllerInput, Sample};
 use super::sensing::SensorPath;
 use super::user::UserArms;
 use crate::error::SimError;
@@ -151,6 +151,7 @@ impl<P: LoopPlant> Loop<'_, P> {
             iterations: cmd.iterations,
             fallback: cmd.fallback,
             fault: fault.is_some(),
+            input: ControllerInput { t, sensors },
         };
         geometry.fill(self.plant_model, &mut sample)?;
         self.samples.push(sample);
