@@ -16,8 +16,11 @@
 //!    ([`crate::qp`]).
 //!
 //! Everything is allocated in the constructors; a tick allocates nothing of exo's own
-//! (Clarabel's `solve` makes one allocation, see [`crate::qp`]) and never panics.
+//! (Clarabel's `solve` makes one allocation, see [`crate::qp`]; on the embedded backend a tick
+//! allocates nothing at all, fallbacks included: exo-sim's tests/embedded_tick_allocations.rs)
+//! and never panics.
 
+mod cholesky;
 pub mod contact_rows;
 mod domain;
 mod elimination;

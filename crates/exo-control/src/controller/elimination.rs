@@ -2,7 +2,7 @@
 //! corrected eq. 33.
 //!
 //! With eq. 1, D qddot + h = B u + J_ext^T zeta + J^T Gamma (h = C qdot + G), and the contacts
-//! held, J qddot + Jdot qdot = 0 (eq. 2), D^-1 by Cholesky and chi = (J D^-1 J^T)^-1:
+//! held, J qddot + Jdot qdot = 0 (eq. 2), D^-1 by Cholesky (D = L L^T) and chi = (J D^-1 J^T)^-1:
 //!
 //! ```text
 //! tau(x)   = B u + J_ext^T zeta - h
@@ -25,8 +25,9 @@
 //! padded Gamma entries are exactly zero). Allocation-free after [`ContactElimination::new`].
 
 use exo_dynamics::{crba, frame_jacobian, frame_jdot_qdot, frame_placement, nonlinear_effects, Data, FrameId, Model};
-use nalgebra::{Cholesky, DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3};
 
+use super::cholesky::LowerFactor;
 use super::error::{check_finite, ControlError};
 use crate::motion::Contact;
 
@@ -84,6 +85,14 @@ pub struct ContactElimination {
     ax: SMatrix<f64, NV, NQP>,
     /// Scratch for one frame Jacobian (column-major 6 x 18).
     frame_jac: SMatrix<f64, 6, NV>,
+    /// D = L L^T.
+    chol_d: LowerFactor<NV>,
+    /// J D^-1 J^T (its padded block the identity).
+    chol_m: LowerFactor<NC_MAX>,
+    /// L^-1 J^T.
+    w: SMatrix<f64, NV, NC_MAX>,
+    /// L^-1 [B, J_ext^T].
+    v: SMatrix<f64, NV, NQP>,
 }
 
 impl ContactElimination {
@@ -135,6 +144,10 @@ impl ContactElimination {
             a0: SVector::zeros(),
             ax: SMatrix::zeros(),
             frame_jac: SMatrix::zeros(),
+            chol_d: LowerFactor::new(),
+            chol_m: LowerFactor::new(),
+            w: SMatrix::zeros(),
+            v: SMatrix::zeros(),
         })
     }
 
@@ -169,31 +182,45 @@ impl ContactElimination {
         self.eliminate()
     }
 
-    /// G0, Gx, a0, Ax from D, h, J, Jdot qdot, J_ext (module docs).
+    /// G0, Gx, a0, Ax from D, h, J, Jdot qdot, J_ext (module docs), through one factor
+    /// D = L L^T: with W = L^-1 J^T, V = L^-1 [B, J_ext^T] and g = L^-1 h, J D^-1 J^T = W^T W,
+    /// J D^-1 [B, J_ext^T] = W^T V, J D^-1 h = W^T g, then Ax = L^-T (V + W Gx) and
+    /// a0 = L^-T (W G0 - g).
     fn eliminate(&mut self) -> Result<(), ControlError> {
-        let chol_d = Cholesky::new(self.d).ok_or(ControlError::NotPositiveDefinite { matrix: "D" })?;
-        // [B, J_ext^T]: the generalised forces of x.
-        let mut tau_x = SMatrix::<f64, NV, NQP>::zeros();
+        if !self.chol_d.factor(&self.d) {
+            return Err(ControlError::NotPositiveDefinite { matrix: "D" });
+        }
+        // W = L^-1 J^T (the padded rows of J give zero columns).
+        self.w = self.j.transpose();
+        self.chol_d.forward(&mut self.w);
+        // V = L^-1 [B, J_ext^T]: the generalised forces of x.
+        self.v.fill(0.0);
         for i in 0..NU {
-            tau_x[(NV - NU + i, i)] = 1.0;
+            self.v[(NV - NU + i, i)] = 1.0;
         }
         for c in 0..3 {
             for r in 0..NV {
-                tau_x[(r, NU + c)] = self.j_ext[(c, r)];
+                self.v[(r, NU + c)] = self.j_ext[(c, r)];
             }
         }
-        let dinv_jt: SMatrix<f64, NV, NC_MAX> = chol_d.solve(&self.j.transpose());
-        let dinv_tx: SMatrix<f64, NV, NQP> = chol_d.solve(&tau_x);
-        let dinv_h: SVector<f64, NV> = chol_d.solve(&self.h);
-        let mut m: SMatrix<f64, NC_MAX, NC_MAX> = self.j * dinv_jt;
+        self.chol_d.forward(&mut self.v);
+        let mut g = self.h;
+        self.chol_d.forward(&mut g);
+        let mut m: SMatrix<f64, NC_MAX, NC_MAX> = self.w.tr_mul(&self.w);
         for i in self.nc..NC_MAX {
             m[(i, i)] = 1.0;
         }
-        let chol_m = Cholesky::new(m).ok_or(ControlError::NotPositiveDefinite { matrix: "J D^-1 J^T" })?;
-        self.gx = -chol_m.solve(&(self.j * dinv_tx));
-        self.g0 = chol_m.solve(&(self.j * dinv_h - self.jdot_qdot));
-        self.ax = dinv_tx + dinv_jt * self.gx;
-        self.a0 = dinv_jt * self.g0 - dinv_h;
+        if !self.chol_m.factor(&m) {
+            return Err(ControlError::NotPositiveDefinite { matrix: "J D^-1 J^T" });
+        }
+        self.gx = -self.w.tr_mul(&self.v);
+        self.chol_m.solve(&mut self.gx);
+        self.g0 = self.w.tr_mul(&g) - self.jdot_qdot;
+        self.chol_m.solve(&mut self.g0);
+        self.ax = self.v + self.w * self.gx;
+        self.chol_d.backward(&mut self.ax);
+        self.a0 = self.w * self.g0 - g;
+        self.chol_d.backward(&mut self.a0);
         Ok(())
     }
 

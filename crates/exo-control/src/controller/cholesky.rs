@@ -1,0 +1,116 @@
+//! [`LowerFactor`]: the Cholesky factor L (A = L L^T) of a fixed-size SPD matrix and its
+//! triangular solves over many right-hand sides at once, in place and allocation-free.
+//!
+//! Column-major throughout, and L^T kept beside L, so that both solves are column sweeps
+//! (x -= column * x_k) down contiguous memory: no dot product's chain of dependent additions.
+//! The forward solve skips a right-hand side's leading zeros (the selection columns of B, the
+//! padded rows of J), which nalgebra's generic `Cholesky::solve` cannot know about.
+
+use nalgebra::SMatrix;
+
+/// The lower Cholesky factor of an N x N SPD matrix (module docs).
+#[derive(Debug, Clone)]
+pub(crate) struct LowerFactor<const N: usize> {
+    l: SMatrix<f64, N, N>,
+    /// L^T.
+    lt: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> LowerFactor<N> {
+    /// A factor of the identity (until [`LowerFactor::factor`]).
+    pub fn new() -> Self {
+        LowerFactor { l: SMatrix::identity(), lt: SMatrix::identity() }
+    }
+
+    /// Factors `a` (its lower triangle is read; right-looking, column by column). False, and the
+    /// factor unusable, when a pivot is not positive (not positive definite, or not finite).
+    pub fn factor(&mut self, a: &SMatrix<f64, N, N>) -> bool {
+        self.l.copy_from(a);
+        let l = self.l.as_mut_slice();
+        for k in 0..N {
+            let pivot = l[k * N + k];
+            if !(pivot > 0.0 && pivot.is_finite()) {
+                return false;
+            }
+            let d = pivot.sqrt();
+            l[k * N + k] = d;
+            for v in &mut l[k * N + k + 1..(k + 1) * N] {
+                *v /= d;
+            }
+            for j in k + 1..N {
+                let ljk = l[k * N + j];
+                if ljk == 0.0 {
+                    continue;
+                }
+                let (head, tail) = l.split_at_mut(j * N);
+                let col_k = &head[k * N + j..(k + 1) * N];
+                for (x, &lik) in tail[j..N].iter_mut().zip(col_k) {
+                    *x -= lik * ljk;
+                }
+            }
+        }
+        self.lt = self.l.transpose();
+        true
+    }
+
+    /// b <- L^-1 b, each of the C columns of `b`.
+    pub fn forward<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
+        let l = self.l.as_slice();
+        for x in b.as_mut_slice().chunks_exact_mut(N) {
+            for k in 0..N {
+                if x[k] == 0.0 {
+                    continue;
+                }
+                let xk = x[k] / l[k * N + k];
+                x[k] = xk;
+                for (xi, &lik) in x[k + 1..].iter_mut().zip(&l[k * N + k + 1..(k + 1) * N]) {
+                    *xi -= lik * xk;
+                }
+            }
+        }
+    }
+
+    /// b <- L^-T b, each of the C columns of `b`.
+    pub fn backward<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
+        let lt = self.lt.as_slice();
+        for x in b.as_mut_slice().chunks_exact_mut(N) {
+            for k in (0..N).rev() {
+                let xk = x[k] / lt[k * N + k];
+                x[k] = xk;
+                for (xj, &ljk) in x[..k].iter_mut().zip(&lt[k * N..k * N + k]) {
+                    *xj -= ljk * xk;
+                }
+            }
+        }
+    }
+
+    /// b <- A^-1 b = L^-T L^-1 b.
+    pub fn solve<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
+        self.forward(b);
+        self.backward(b);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LowerFactor;
+    use nalgebra::{Cholesky, SMatrix};
+
+    #[test]
+    fn solves_as_nalgebras_cholesky_and_refuses_an_indefinite_matrix() {
+        // A fixed SPD matrix from a deterministic non-symmetric one: A = G G^T + I.
+        let g = SMatrix::<f64, 6, 6>::from_fn(|i, j| ((i * 7 + j * 3) % 5) as f64 - 1.5 + 0.1 * j as f64);
+        let a = g * g.transpose() + SMatrix::<f64, 6, 6>::identity();
+        let mut b = SMatrix::<f64, 6, 3>::from_fn(|i, j| if i < j { 0.0 } else { (i + 2 * j) as f64 - 2.0 });
+        let expected = Cholesky::new(a).expect("SPD").solve(&b);
+        let mut f = LowerFactor::<6>::new();
+        assert!(f.factor(&a));
+        f.solve(&mut b);
+        assert!((b - expected).abs().max() <= 1e-12 * expected.abs().max());
+        let mut indefinite = a;
+        indefinite[(3, 3)] = -1.0;
+        assert!(!f.factor(&indefinite));
+        indefinite[(3, 3)] = f64::NAN;
+        assert!(!f.factor(&indefinite));
+    }
+}
