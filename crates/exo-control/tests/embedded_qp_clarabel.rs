@@ -1,9 +1,9 @@
 //! The embedded solver against Clarabel (`qp::Qp` at tight tolerances, the reference) on QPs
 //! shaped like the controller's reduced QP (tests/common/controller_qp.rs: n 12 and 9, 50 and
 //! 46 dense rows, P dense SPD, several rows active): random feasible ones, degenerate ones
-//! (duplicated active rows, scaled copies, dependent combinations, zero rows with b >= 0),
-//! infeasible ones (contradictory rows), the full QP with its equality rows, and a warm-started
-//! sequence of slowly changing ticks. The same status class (solved / infeasible), x to
+//! (duplicated active rows, scaled copies, dependent combinations, zero rows with b >= 0; rows
+//! through the minimiser with zero multipliers), infeasible ones (contradictory rows), the full
+//! QP with its equality rows, and a warm-started sequence of slowly changing ticks. The same status class (solved / infeasible), x to
 //! max|dx| / max(1, max|x|) <= 1e-6, the objective to 1e-9 relative, and the embedded solution's
 //! own KKT conditions or infeasibility certificate.
 //!
@@ -284,6 +284,34 @@ fn degenerate_controller_qps_agree_with_clarabel() {
         agree(&qp, &mut e, &reference, &dx, &obj)
     });
     eprintln!("degenerate: worst max|dx|/max(1,|x|) {:.2e}, objective {:.2e}", dx.get(), obj.get());
+}
+
+#[test]
+fn weakly_active_rows_at_the_minimiser_agree_with_clarabel() {
+    // Dual degeneracy: rows through the minimiser in random directions are active there with a
+    // zero multiplier (the minimiser is already optimal without them), so the active set is not
+    // unique. Three such rows, on the base QP's active rows or none (NEAR: the unconstrained
+    // minimiser).
+    let (dx, obj) = (Cell::new(0.0f64), Cell::new(0.0f64));
+    let strategy = (
+        any::<u64>(),
+        prop::sample::select(vec![3usize, 6]),
+        prop::sample::select(vec![NEAR, FAR]),
+        prop::collection::vec(-1.0f64..1.0, 3 * 12),
+    );
+    run("weakly active", 5, strategy, |(seed, ny, reach, directions)| {
+        let mut qp = controller_qp_reach(seed, ny, reach);
+        let reference = clarabel_reduced(&qp);
+        prop_assert_eq!(reference.class, Class::Solved);
+        let n = qp.n;
+        for d in directions.chunks(12).map(|d| &d[..n]) {
+            let b: f64 = d.iter().zip(&reference.x).map(|(a, x)| a * x).sum();
+            qp.push_row(d, b);
+        }
+        let mut e = embedded(&qp);
+        agree(&qp, &mut e, &reference, &dx, &obj)
+    });
+    eprintln!("weakly active: worst max|dx|/max(1,|x|) {:.2e}, objective {:.2e}", dx.get(), obj.get());
 }
 
 #[test]
