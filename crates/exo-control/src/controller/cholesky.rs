@@ -32,7 +32,7 @@ impl<const N: usize> LowerFactor<N> {
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return false;
             }
-            let d = pivot.sqrt();
+            let d = libm::sqrt(pivot);
             l[k * N + k] = d;
             for v in &mut l[k * N + k + 1..(k + 1) * N] {
                 *v /= d;
