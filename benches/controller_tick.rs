@@ -15,7 +15,13 @@
 //! `ContactElimination::update` alone (the dynamics terms and the wrench elimination, the
 //! largest part of the tick outside the QP) over the same states, in criterion and per call.
 //! `EXO_TICK_BACKEND=clarabel|embedded` restricts the per-call pass to one backend (for a
-//! profiler). Figures: benches/README.md, "The whole controller tick".
+//! profiler). Figures: benches/README.md, "The whole controller tick on both backends".
+//!
+//! Perf history (per-call median / p99 in us of a sitting tick, chair-to-stand, AMD EPYC, 2
+//! shared cores, pinned real-time; details in benches/README.md):
+//! - 2026-12-20: Clarabel 83.3 / 149.8, embedded 27.8 / 50.8 (ratio 0.334); with the
+//!   elimination's single Cholesky factor and column sweeps, Clarabel 88.7 / 134.4, embedded
+//!   23.1 / 42.9 (0.261).
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
