@@ -10,7 +10,6 @@
 
 pub mod encode;
 pub mod frame;
-pub mod lzw;
 pub mod skeleton;
 pub mod track;
 pub mod view;

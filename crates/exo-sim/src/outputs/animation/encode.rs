@@ -2,7 +2,8 @@
 //! pixel mapped to its nearest entry through a 15-bit table), and after the first frame only
 //! the rectangle that changed, its unchanged pixels transparent, so a still chair or ground
 //! costs nothing and the file stays small. Frames are drawn, mapped and LZW-compressed
-//! ([`super::lzw`]) in parallel (rayon), [`CHUNK`] at a time, and written in order.
+//! (the gif crate's encoder, weezl) in parallel (rayon), [`CHUNK`] at a time, and written in
+//! order.
 
 use std::io::Write;
 
@@ -41,11 +42,6 @@ impl Palette {
             })
             .collect();
         Palette { table, nearest, transparent: colours.len() as u8 }
-    }
-
-    /// The LZW minimum code size of the palette's indices (the transparent one included).
-    fn min_code_size(&self) -> u8 {
-        (usize::from(self.transparent) + 1).max(4).next_power_of_two().trailing_zeros() as u8
     }
 
     /// The palette indices of an RGB picture.
@@ -122,7 +118,7 @@ pub fn write_gif<W: Write>(
             .map(|i| {
                 let prev = if i == 0 { previous.as_deref() } else { Some(indices[i - 1].as_slice()) };
                 let mut f = palette.frame(&indices[i], prev, (w, h), delay);
-                f.buffer = super::lzw::encode(&f.buffer, palette.min_code_size()).into();
+                f.make_lzw_pre_encoded();
                 f
             })
             .collect();
