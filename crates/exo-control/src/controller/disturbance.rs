@@ -6,19 +6,23 @@
 //! elimination's `Gx`): while seated a leg is a closed chain, so a knee's 15 N m flexion reaches
 //! the floor as a horizontal foot force the friction cone cannot carry (Table 5). The sensors see
 //! a part of it: each foot's Fz, Mx, My in sole axes from its four corner forces, and the seat's
-//! vertical force. Each tick, on the wrenches predicted at the current state under the last
-//! command x = [u; zeta] (what the plant held over the step that ended here):
+//! vertical force; and the accelerations see its share in the free directions. Each tick, on the
+//! wrenches predicted at the current state under the last command x = [u; zeta] (what the plant
+//! held over the step that ended here) and on the acceleration innovation e (the measured
+//! (qdot - qdot_last) / dt against the last solution's expected qddot, which had d in it):
 //!
 //! ```text
 //! r = m - S (G0 + Gx x) - S Gu d        (m: measured, S: the measured components)
-//! d <- d + gain (A^T W A + ridge I)^-1 A^T W r,   A = S Gu restricted to the estimated joints
+//! d <- d + gain (A^T W A + wa Au^T Au + ridge I)^-1 (A^T W r + wa Au^T e)
 //! ```
 //!
-//! `W` weighs a moment by 1 / [`MOMENT_SCALE_M`] per N m against a force's 1 per N; the ridge makes the
-//! directions the sensors cannot see (a leg's sagittal torques that change only its horizontal
-//! foot force) keep their estimate. The first frame, the person seated with the motors off,
-//! takes the whole step (`gain` 1): what it measures is all disturbance. The estimate then
-//! enters the QP as `h - B d` ([`super::elimination::ContactElimination::add_joint_torque`]).
+//! with A = S Gu and Au (Ax's first [`NU`] columns) restricted to the estimated joints. `W`
+//! makes a moment residual of [`MOMENT_SCALE_M`] N m weigh as one of 1 N; `wa` is
+//! [`DisturbanceSettings::acceleration_weight`]. The ridge keeps the estimate where the sensors
+//! see nothing: a torque pattern that only squeezes a closed chain (the feet pushed forward and
+//! the seat back, the feet apart) changes no vertical force and no acceleration. The first frame,
+//! the person seated with the motors off, takes the whole step (`gain` 1). The estimate enters
+//! the QP as `h - B d` ([`super::elimination::ContactElimination::add_joint_torque`]).
 //!
 //! The update is frozen while the sensors see a contact the domain's model lacks (the chair
 //! still loaded in a standing stage), since that force would be read as a torque.
@@ -32,27 +36,30 @@ use crate::motion::Contact;
 
 /// Rows of the measurement: Fz, Mx, My of each foot, and the seat's Fz.
 const NM: usize = 7;
-/// A moment residual of this many N m weighs as one of 1 N (half a sole's length), m.
+/// A moment residual of this many N m weighs as a force residual of 1 N (about half a sole's
+/// length), m.
 pub const MOMENT_SCALE_M: f64 = 0.1;
-
-/// The sagittal joints (hip, knee, ankle of each leg, `EXO_JOINT_ORDER[6..]` slots 2, 3, 4, 8, 9,
-/// 10): the joints that carry the sit-to-stand's torques.
-pub const SAGITTAL_JOINTS: [bool; NU] = [false, false, true, true, true, false, false, false, true, true, true, false];
 
 /// Settings of the [`DisturbanceObserver`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DisturbanceSettings {
     /// Estimate and compensate (default true); false gives the paper's controller.
     pub enabled: bool,
-    /// The joints whose disturbance is estimated (default [`SAGITTAL_JOINTS`]).
+    /// The joints whose disturbance is estimated (default all twelve: with the sagittal six
+    /// alone a weak frontal or rotation motor was read as a sagittal torque, and the
+    /// all-right-motors deficiency fell).
     pub joints: [bool; NU],
-    /// The share of a tick's least-squares correction taken (default 0.1: a 10-tick time
-    /// constant; in (0, 1]).
+    /// The share of a tick's least-squares correction taken (default 0.05: a 20-tick time
+    /// constant; in (0, 1]). Chosen over 0.05-1 on the robustness study's cases: from 0.3 on, the
+    /// encoders' quantisation noise (2^17 counts, 200 Hz filter) moved the estimate enough to break
+    /// a foot's torsion cone (acceleration weight 1).
     pub gain: f64,
-    /// The ridge relative to the mean diagonal of A^T W A (default 1e-3; > 0).
+    /// The ridge relative to the mean diagonal of the normal matrix (default 1e-3; > 0).
     pub ridge: f64,
     /// The weight of a 1 rad/s^2 (or m/s^2) acceleration innovation against a 1 N force
-    /// residual (default 1e-2; >= 0).
+    /// residual (default 0.3; >= 0). The accelerations see what the vertical force sensors do
+    /// not (the all-right-motors deficiency fails without them, at 1e-2); at 1 with gain 0.1 the
+    /// IMU bias and the quantised encoders' crouch failed.
     pub acceleration_weight: f64,
     /// The estimate's bound on each joint, N m (default 60; > 0).
     pub max_nm: f64,
