@@ -48,6 +48,18 @@ def test_simulate_summary_equals_the_cli_summary_json(tmp_path):
     assert exo.simulate(**{**kwargs, "user_force": 0.5}).summary == cli
 
 
+def test_the_disturbance_estimate_is_a_setting_and_answers_a_spastic_knee(tmp_path):
+    # The CLI's --no-disturbance-estimate is the setting's False; with the estimate the spastic
+    # knees' tracking error is far smaller (0.05 against 0.37 over the whole run).
+    kwargs = dict(spasticity="both", duration=SHORT_S)
+    off = exo.simulate(**kwargs, controller_settings={"disturbance_enabled": False})
+    assert off.summary == exo_sim_cli(["--spasticity", "both", "--duration", str(SHORT_S), "--no-disturbance-estimate"], tmp_path)
+    on = exo.simulate(**kwargs)
+    assert on.summary["max_tracking_error"] < 0.5 * off.summary["max_tracking_error"]
+    with pytest.raises(ValueError, match="disturbance_gain"):
+        exo.simulate(**kwargs, controller_settings={"disturbance_gain": 2.0})
+
+
 def test_time_series_are_the_run(tmp_path):
     run = exo.simulate(duration=SHORT_S)
     n = len(run)

@@ -100,7 +100,6 @@ fn observe(fx: &Fixture, elim: &ContactElimination, x: &SVector<f64, NQP>, ticks
         let readings = ForceReadings {
             foot_forces: &feet,
             seat_force: seat,
-            chair_force_n: seat.unwrap_or(0.0),
             last_command: x,
             acceleration_innovation: (tick > 0).then_some(&innovation),
         };
@@ -154,13 +153,8 @@ fn seated_a_spastic_knee_is_found_from_the_first_frame_in_part() {
     d[3] = 15.0;
     let mut obs = DisturbanceObserver::new(DisturbanceSettings::default(), fx.corners).expect("observer");
     let (feet, seat) = sensors(&elim, &fx, &x, &d);
-    let readings = ForceReadings {
-        foot_forces: &feet,
-        seat_force: seat,
-        chair_force_n: 0.0,
-        last_command: &x,
-        acceleration_innovation: None,
-    };
+    let readings =
+        ForceReadings { foot_forces: &feet, seat_force: seat, last_command: &x, acceleration_innovation: None };
     let knee = obs.update(&elim, &readings)[3];
     eprintln!("first-frame knee estimate {knee:.2} N m of 15");
     assert!(knee > 5.0 && knee < 15.0 + 1e-6, "first-frame knee estimate {knee}");
@@ -173,25 +167,15 @@ fn a_dead_foot_or_a_loaded_seat_outside_the_model_holds_the_estimate() {
     let mut obs = DisturbanceObserver::new(DisturbanceSettings::default(), fx.corners).expect("observer");
     let (mut feet, seat) = sensors(&elim, &fx, &x, &D);
     feet[1] = [0.0; 4];
-    let readings = ForceReadings {
-        foot_forces: &feet,
-        seat_force: seat,
-        chair_force_n: 0.0,
-        last_command: &x,
-        acceleration_innovation: None,
-    };
+    let readings =
+        ForceReadings { foot_forces: &feet, seat_force: seat, last_command: &x, acceleration_innovation: None };
     assert_eq!(obs.update(&elim, &readings), &[0.0; NU]);
     // A standing stage while the seat still reads a load.
     let last = fx.motion.domains.len() - 1;
     let (stand, xs) = at_knot(&fx, last, 0);
     let (feet, _) = sensors(&stand, &fx, &xs, &D);
-    let readings = ForceReadings {
-        foot_forces: &feet,
-        seat_force: Some(80.0),
-        chair_force_n: 80.0,
-        last_command: &xs,
-        acceleration_innovation: None,
-    };
+    let readings =
+        ForceReadings { foot_forces: &feet, seat_force: Some(80.0), last_command: &xs, acceleration_innovation: None };
     assert_eq!(obs.update(&stand, &readings), &[0.0; NU]);
 }
 
@@ -202,13 +186,8 @@ fn disabled_the_observer_estimates_nothing() {
     let settings = DisturbanceSettings { enabled: false, ..DisturbanceSettings::default() };
     let mut obs = DisturbanceObserver::new(settings, fx.corners).expect("observer");
     let (feet, seat) = sensors(&elim, &fx, &x, &D);
-    let readings = ForceReadings {
-        foot_forces: &feet,
-        seat_force: seat,
-        chair_force_n: 0.0,
-        last_command: &x,
-        acceleration_innovation: None,
-    };
+    let readings =
+        ForceReadings { foot_forces: &feet, seat_force: seat, last_command: &x, acceleration_innovation: None };
     assert_eq!(obs.update(&elim, &readings), &[0.0; NU]);
 }
 
@@ -222,7 +201,6 @@ fn the_update_allocates_nothing() {
     let readings = ForceReadings {
         foot_forces: &feet,
         seat_force: seat,
-        chair_force_n: 0.0,
         last_command: &x,
         acceleration_innovation: Some(&innovation),
     };

@@ -40,6 +40,9 @@ pub(crate) const NAMES: [&str; 29] = [
     "watchdog_max_age_s",
     "watchdog_max_encoder_residual_rad",
     "watchdog_dead_foot_ticks",
+    "disturbance_enabled",
+    "disturbance_gain",
+    "disturbance_acceleration_weight",
 ];
 
 /// A finite float, else ValueError naming the setting.
@@ -150,6 +153,24 @@ pub(crate) fn controller_settings(caller: &str, kwargs: Option<&Bound<'_, PyDict
                 s.watchdog.enabled =
                     v.extract().map_err(|_| PyTypeError::new_err("setting watchdog_enabled must be a bool"))?
             }
+            "disturbance_enabled" => {
+                s.disturbance.enabled =
+                    v.extract().map_err(|_| PyTypeError::new_err("setting disturbance_enabled must be a bool"))?
+            }
+            "disturbance_gain" => {
+                let g = positive(name, &v)?;
+                if g > 1.0 {
+                    return Err(PyValueError::new_err(format!("setting {name} must be in (0, 1], got {g}")));
+                }
+                s.disturbance.gain = g;
+            }
+            "disturbance_acceleration_weight" => {
+                let w = finite(name, &v)?;
+                if w < 0.0 {
+                    return Err(PyValueError::new_err(format!("setting {name} must be >= 0, got {w}")));
+                }
+                s.disturbance.acceleration_weight = w;
+            }
             "watchdog_max_age_s" => s.watchdog.max_age_s = positive(name, &v)?,
             "watchdog_max_encoder_residual_rad" => s.watchdog.max_encoder_residual_rad = positive(name, &v)?,
             "watchdog_dead_foot_ticks" => {
@@ -213,6 +234,9 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyR
     d.set_item("watchdog_max_age_s", s.watchdog.max_age_s)?;
     d.set_item("watchdog_max_encoder_residual_rad", s.watchdog.max_encoder_residual_rad)?;
     d.set_item("watchdog_dead_foot_ticks", s.watchdog.dead_foot_ticks)?;
+    d.set_item("disturbance_enabled", s.disturbance.enabled)?;
+    d.set_item("disturbance_gain", s.disturbance.gain)?;
+    d.set_item("disturbance_acceleration_weight", s.disturbance.acceleration_weight)?;
     d.set_item(
         "reanchor",
         match s.reanchor {

@@ -149,6 +149,10 @@ struct StandArgs {
     /// active-set solver firmware runs).
     #[arg(long, default_value = "clarabel", value_parser = exo_sim::scenario::parse_qp_backend)]
     qp_backend: QpBackend,
+    /// Run the controller without its joint-torque disturbance estimate (the paper's controller;
+    /// README, "Faults").
+    #[arg(long)]
+    no_disturbance_estimate: bool,
     /// Output directory.
     #[arg(long, default_value = "out/stand")]
     out: PathBuf,
@@ -218,6 +222,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     bar.set_message(format!("simulating {}", scenario.motion.name()));
     let mut settings = RunSettings { plant_kind: args.plant, ..RunSettings::default() };
     settings.controller.domain.backend = args.qp_backend;
+    settings.controller.disturbance.enabled = !args.no_disturbance_estimate;
     // On rapier, the ideal plant runs the same scenario as the report's reference.
     let mut stage = Stage::IdealPlant;
     let done = exo_sim::run::stand(&root, &scenario, &settings, true, &mut |s, f| {

@@ -25,7 +25,18 @@ use exo_control::controller::{Command, Controller, DomainSettings, Fallback, NQP
 use exo_control::qp::{QpBackend, QpStatus};
 use exo_sim::scenario::{MotionChoice, Scenario, Spasticity, UserChoice};
 use nalgebra::{SVector, Vector3};
-use replay_common::{settings, tight_qp, Recording};
+use replay_common::{tight_qp, Recording};
+
+/// The controller on `backend` without the disturbance estimate: the estimate carries each
+/// tick's torques into the next ticks' (it integrates the residual of the last command), so
+/// backends 1e-7 apart at a tick part by 3e-6 over hundreds of ticks (measured: User 1's crouch,
+/// 76 ticks); the backends are compared tick by tick, on the same QPs. The estimate is the same
+/// code on both.
+fn settings(backend: QpBackend, qp: exo_control::qp::QpSettings) -> exo_control::controller::ControllerSettings {
+    let mut s = replay_common::settings(backend, qp);
+    s.disturbance.enabled = false;
+    s
+}
 
 /// A status as the fallbacks see it: solved (Clarabel's AlmostSolved is solved to its reduced
 /// tolerances) or how it failed.

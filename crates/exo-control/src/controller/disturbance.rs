@@ -118,8 +118,6 @@ pub struct ForceReadings<'a> {
     pub foot_forces: &'a [[f64; 4]; 2],
     /// The seat's vertical force, when fitted.
     pub seat_force: Option<f64>,
-    /// The chair force the supervisor sees (seat sensor or estimate), N.
-    pub chair_force_n: f64,
     /// The command the plant held over the step that ended at this frame: [u; zeta].
     pub last_command: &'a SVector<f64, NQP>,
     /// The measured acceleration over that step minus the one its solution expected,

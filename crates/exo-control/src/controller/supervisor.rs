@@ -24,6 +24,10 @@
 //! Each new domain's Bezier is re-anchored at its start on the measured state (y(t0) = 0,
 //! [`ControllerSettings::reanchor`]); the very first tick starts the first domain so.
 //!
+//! Each tick the [`super::disturbance`] estimate of the joint torques the controller does not
+//! command is updated on the force sensors and the last tick's accelerations, and enters the
+//! tracked stage's QP.
+//!
 //! The chair force is the seat sensor's when fitted, else estimated from the foot sensors as the
 //! total weight minus the feet's vertical forces minus the vertical user force the controller
 //! last expected (the user's hands carry that much). The ZMP of the switching rules is the one
@@ -415,7 +419,6 @@ impl Controller {
         let readings = ForceReadings {
             foot_forces: &sensors.foot_forces,
             seat_force: sensors.seat_force,
-            chair_force_n: chair,
             last_command: &last,
             acceleration_innovation: innovation.as_ref(),
         };
