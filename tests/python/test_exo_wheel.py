@@ -140,7 +140,9 @@ def sensors(k, wrench, sitting):
 @pytest.mark.parametrize("name", ["chair-to-stand", "chair-to-crouch-to-stand"])
 def test_controller_replays_the_nominal_motion(name):
     motion = exo.Motion.nominal(name)
-    ctrl = exo.Controller(exo.Model.nominal(), motion)
+    # As the Rust replay: knots are not a closed loop (a knot's state and wrenches do not follow
+    # from the last command), which the disturbance estimate would read as a torque.
+    ctrl = exo.Controller(exo.Model.nominal(), motion, disturbance_enabled=False)
     phases, worst = [], 0.0
     for i, d in enumerate(motion.domains):
         sitting = len(d.contacts) == 3
