@@ -194,15 +194,17 @@ impl DisturbanceObserver {
         let gx = elim.gamma_x();
         // A foot whose four sensors read nothing where the model expects load is dead (stuck or
         // not yet loaded, as rapier's first frame): no update this tick.
+        // The wrenches under the last command, once for the dead-foot check and the residual.
+        let under_last = elim.gamma0() + gx * readings.last_command;
         for (foot, forces) in readings.foot_forces.iter().enumerate() {
             let r = 3 * foot;
-            let expected = (s.row(r) * (elim.gamma0() + gx * readings.last_command))[0];
+            let expected = (s.row(r) * under_last)[0];
             if expected > self.settings.dead_foot_n && forces.iter().all(|f| f.abs() < 1.0) {
                 return &self.estimate;
             }
         }
         let d = SVector::<f64, NQP>::from_fn(|i, _| if i < NU { self.estimate[i] } else { 0.0 });
-        let predicted = s * (elim.gamma0() + gx * readings.last_command + gx * d);
+        let predicted = s * (under_last + gx * d);
         let residual = m - predicted;
         let mut a = s * gx;
         for (j, &on) in self.settings.joints.iter().enumerate() {
