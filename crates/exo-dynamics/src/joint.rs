@@ -23,6 +23,21 @@ enum Axis {
     Other,
 }
 
+impl Axis {
+    /// Which coordinate axis `axis` is, exactly, if any.
+    fn of(axis: &Vector3<f64>) -> Axis {
+        if *axis == Vector3::x() {
+            Axis::X
+        } else if *axis == Vector3::y() {
+            Axis::Y
+        } else if *axis == Vector3::z() {
+            Axis::Z
+        } else {
+            Axis::Other
+        }
+    }
+}
+
 /// A 1-DoF joint: its kind and unit axis in the joint frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Joint {
@@ -42,17 +57,17 @@ impl Joint {
         if !n.is_finite() || n < 1e-12 {
             return None;
         }
-        let axis = axis / n;
-        let which = if axis == Vector3::x() {
-            Axis::X
-        } else if axis == Vector3::y() {
-            Axis::Y
-        } else if axis == Vector3::z() {
-            Axis::Z
-        } else {
-            Axis::Other
-        };
-        Some(Self { kind, axis, which })
+        Some(Self { kind, axis: axis / n, which: Axis::of(&(axis / n)) })
+    }
+
+    /// A joint about `axis` as given, already of unit length to round-off (`None` otherwise):
+    /// a decoded model keeps its axes' bits ([`crate::model_image`]).
+    pub(crate) fn unit(kind: JointKind, axis: Vector3<f64>) -> Option<Self> {
+        let n = axis.norm();
+        if (n - 1.0).abs().is_nan() || (n - 1.0).abs() >= 1e-12 {
+            return None;
+        }
+        Some(Self { kind, axis, which: Axis::of(&axis) })
     }
 
     /// Revolute or prismatic.

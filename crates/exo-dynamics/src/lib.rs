@@ -49,6 +49,7 @@ mod frames;
 mod joint;
 mod kinematics;
 mod model;
+pub mod model_image;
 mod rnea;
 pub mod spatial;
 #[cfg(feature = "urdf")]

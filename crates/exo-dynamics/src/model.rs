@@ -381,6 +381,28 @@ impl ModelBuilder {
         Ok(())
     }
 
+    /// Sets the inertia of `joint`'s body to `inertia` exactly (a decoded model's, whose bits
+    /// [`ModelBuilder::add_inertia`]'s combination would move); checked as there.
+    pub(crate) fn set_inertia(&mut self, joint: usize, inertia: Inertia) -> Result<(), DynError> {
+        let body = self.model.tree.get_mut(joint).ok_or(DynError::UnknownJoint { index: joint })?;
+        body.inertia = inertia;
+        Ok(())
+    }
+
+    /// Whether the first six joints are [`FLOATING_BASE_JOINTS`], each under the one before.
+    pub(crate) fn starts_with_floating_base(&self) -> bool {
+        let m = &self.model;
+        FLOATING_BASE_JOINTS
+            .iter()
+            .enumerate()
+            .all(|(k, name)| m.names.get(k + 1).is_some_and(|n| n == name) && m.parents.get(k + 1) == Some(&k))
+    }
+
+    /// Records whether the model has a floating base (a decoded model's flag).
+    pub(crate) fn mark_floating_base(&mut self, floating: bool) {
+        self.model.floating_base = floating;
+    }
+
     /// Adds a named frame on the body of `joint`.
     pub fn add_frame(&mut self, name: &str, joint: usize, placement: Se3) -> Result<FrameId, DynError> {
         self.push_frame(name, joint, placement, 0.0)
