@@ -4,8 +4,9 @@
 //! Without the `std` feature (on by default) the crate is `no_std` and holds the outputs layer:
 //! [`outputs`] (virtual constraints, the set-point and literature output sets with the CoM rows,
 //! tracking errors), [`bezier`] (h_d(t), re-anchoring) and [`zmp`] (eq. 12-14), all fixed-size
-//! and allocation-free, and [`embedded_qp`], the controller's dense QP solved by a dual active-set
-//! method in fixed-capacity storage.
+//! and allocation-free, [`embedded_qp`], the controller's dense QP solved by a dual active-set
+//! method in fixed-capacity storage, and [`image`], the firmware image's checksummed section
+//! table, read in place from flash.
 //! What needs `std`, and why:
 //! - `qp`: Clarabel 0.11.1 is a `std` crate (its solver keeps `std::time::Instant` timers in
 //!   hash maps, its settings and errors use `String` and `serde_json`); there is no `no_std`
@@ -28,6 +29,7 @@ pub use exo_dynamics;
 
 pub mod bezier;
 pub mod embedded_qp;
+pub mod image;
 pub mod outputs;
 pub mod zmp;
 
