@@ -402,3 +402,46 @@ fn literature_outputs_plug_into_the_same_qp() {
         }
     }
 }
+
+#[test]
+fn the_qp_keeps_its_wrenches_in_the_cone_share() {
+    // eq. 9-11 with mu, gamma scaled by `cone_share`: every solved knot's predicted wrenches
+    // [right foot 6, left foot 6, chair 3] stay in that share of their cones.
+    let (model, motion) = load("trajectories/chair_to_stand.mcap");
+    let f = motion.meta.friction;
+    for share in [0.8, 0.6] {
+        let settings = DomainSettings { cone_share: share, ..DomainSettings::default() };
+        let d = &motion.domains[0];
+        let mut dc = DomainController::su(&model, d, &motion.meta, None, &settings).expect("controller");
+        let mut solved = 0;
+        for k in &d.knots {
+            let c = *dc.step(k.t, &k.q, &k.qdot).expect("step");
+            if c.fallback == Fallback::Hold {
+                continue;
+            }
+            solved += 1;
+            let g = c.gamma;
+            let tol = 1e-6 * g[2].max(g[8]).max(g[14]).max(1.0);
+            for (start, mu, torsion) in [(0, f.mu_feet, true), (6, f.mu_feet, true), (12, f.mu_chair, false)] {
+                let fz = g[start + 2];
+                let cone = share * mu / std::f64::consts::SQRT_2 * fz;
+                assert!(
+                    g[start].abs() <= cone + tol && g[start + 1].abs() <= cone + tol,
+                    "share {share}, t {}: {g:?}",
+                    k.t
+                );
+                if torsion {
+                    assert!(g[start + 5].abs() <= share * f.gamma_feet_m * fz + tol, "share {share}, t {}: {g:?}", k.t);
+                }
+            }
+        }
+        assert!(solved > d.knots.len() / 2, "share {share}: {solved} of {} knots solved", d.knots.len());
+    }
+    for bad in [0.0, 1.5, f64::NAN] {
+        let settings = DomainSettings { cone_share: bad, ..DomainSettings::default() };
+        match DomainController::su(&model, &motion.domains[0], &motion.meta, None, &settings) {
+            Err(ControlError::BadSetting { field }) => assert_eq!(field, "cone_share"),
+            other => panic!("cone_share {bad}: {:?}", other.map(|_| ())),
+        }
+    }
+}

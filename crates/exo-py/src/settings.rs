@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 /// The keyword names, in the order of `default_settings()`.
-pub(crate) const NAMES: [&str; 32] = [
+pub(crate) const NAMES: [&str; 33] = [
     "kp",
     "kd",
     "alpha",
@@ -18,6 +18,7 @@ pub(crate) const NAMES: [&str; 32] = [
     "zeta_lateral_max_n",
     "soft_equality_weight",
     "foot_cop_margin_m",
+    "cone_share",
     "qp_max_iter",
     "qp_time_limit",
     "qp_tol_gap_abs",
@@ -112,6 +113,13 @@ pub(crate) fn controller_settings(caller: &str, kwargs: Option<&Bound<'_, PyDict
                     return Err(PyValueError::new_err(format!("setting foot_cop_margin_m must be >= 0, got {x}")));
                 }
                 s.domain.foot_cop_margin_m = x;
+            }
+            "cone_share" => {
+                let x = positive(name, &v)?;
+                if x > 1.0 {
+                    return Err(PyValueError::new_err(format!("setting cone_share must be in (0, 1], got {x}")));
+                }
+                s.domain.cone_share = x;
             }
             "qp_max_iter" => {
                 let n: u32 =
@@ -213,6 +221,7 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyR
     d.set_item("zeta_lateral_max_n", s.domain.zeta_lateral_max_n)?;
     d.set_item("soft_equality_weight", s.domain.soft_equality_weight)?;
     d.set_item("foot_cop_margin_m", s.domain.foot_cop_margin_m)?;
+    d.set_item("cone_share", s.domain.cone_share)?;
     d.set_item("qp_max_iter", q.max_iter)?;
     d.set_item("qp_time_limit", q.time_limit)?;
     d.set_item("qp_tol_gap_abs", q.tol_gap_abs)?;

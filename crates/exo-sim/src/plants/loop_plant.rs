@@ -75,9 +75,8 @@ pub trait LoopPlant {
     /// estimator's reference.
     fn feet_anchors(&self) -> [Vector3<f64>; 2];
     /// The person's own joint torques (spasticity) acting before the first tick, the motors
-    /// off: the ideal plant's first readings are taken under them, as a person already seated
-    /// in the exoskeleton loads its sensors. (Rapier's first readings have no contact impulses
-    /// yet, whatever acts.)
+    /// off: the plant's first readings are taken under them, as a person already seated in the
+    /// exoskeleton loads its sensors.
     fn rest(&mut self, joint_torque: &[f64; 12]) -> Result<(), PlantError>;
     /// One controller tick with `inputs` held.
     fn tick(&mut self, inputs: &Inputs<'_>) -> Result<TickEnd, PlantError>;

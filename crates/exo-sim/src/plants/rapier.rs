@@ -329,18 +329,41 @@ impl RapierPlant {
     /// a person already seated in the exoskeleton has settled contacts. The slip distances and
     /// the last tick's wrenches are those of the state set, not of these steps.
     pub fn preload(&mut self, inputs: &Inputs<'_>, steps: usize) -> Result<(), PlantError> {
-        let (q, v, t) = (self.q, self.v, self.t);
-        for _ in 0..steps {
-            self.step(inputs)?;
-            self.set_state(&q, &v, t)?;
+        self.settle_steps(inputs, steps).map(|_| ())
+    }
+
+    /// [`RapierPlant::preload`] whose sensors then read the settled contacts: the wrenches and
+    /// the touching set of the last of those steps. A person seated at rest before the run
+    /// loads the force sensors (the ideal plant's first readings likewise).
+    pub fn settle(&mut self, inputs: &Inputs<'_>, steps: usize) -> Result<(), PlantError> {
+        if let Some((gamma, touching)) = self.settle_steps(inputs, steps)? {
+            self.gamma = gamma;
+            self.touching = touching;
         }
         Ok(())
+    }
+
+    /// `steps` engine steps from the current state, each put back; the last step's wrenches
+    /// and touching set (none without a step).
+    fn settle_steps(
+        &mut self,
+        inputs: &Inputs<'_>,
+        steps: usize,
+    ) -> Result<Option<([f64; GAMMA_LEN], Touching)>, PlantError> {
+        let (q, v, t) = (self.q, self.v, self.t);
+        let mut last = None;
+        for _ in 0..steps {
+            self.step(inputs)?;
+            last = Some((self.gamma, self.touching));
+            self.set_state(&q, &v, t)?;
+        }
+        Ok(last)
     }
 
     /// The sensors at the current state: joint encoders, the IMU (`imu` frame), the foot force
     /// sensors from the last tick's mean contact wrenches (Fz, Mx, My about the sole centre in
     /// sole axes, split over the four corners as the ideal plant does) and the seat's vertical
-    /// force while the seat touches. Before the first step the forces are zero.
+    /// force while the seat touches. Before the first step (or [`RapierPlant::settle`]) the forces are zero.
     pub fn read_sensors(&mut self) -> Result<Readings, PlantError> {
         let g = &self.gamma;
         let reading = SensorSource {

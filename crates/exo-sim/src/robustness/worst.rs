@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::{case_name, controller_settings, CaseRun, RobustnessError, Study};
 use crate::closed_loop::{simulate, RunSettings};
 use crate::metrics::{summarize, Summary};
-use crate::outputs::animation;
+use crate::outputs::{animation, WriteError};
 use crate::plants::PlantKind;
 
 /// How many of the worst failed cases the report animates by default.
@@ -84,6 +84,7 @@ pub fn animate(study: &Study, root: &Path, dir: &Path) -> Result<Vec<WorstCase>,
         .build()
         .map_err(|e| RobustnessError::Threads(e.to_string()))?;
     let worst = worst_failed(&study.runs, study.options.worst);
+    remove_stale(dir)?;
     pool.install(|| {
         worst
             .par_iter()
@@ -121,6 +122,24 @@ pub fn animate(study: &Study, root: &Path, dir: &Path) -> Result<Vec<WorstCase>,
     })
 }
 
+/// Removes the `worst_*.gif` of an earlier study in `dir`: its cases may not fail now.
+fn remove_stale(dir: &Path) -> Result<(), RobustnessError> {
+    let io = |path: &Path, source| RobustnessError::Output(WriteError::Io { path: path.to_path_buf(), source });
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(io(dir, e)),
+    };
+    for entry in entries {
+        let path = entry.map_err(|e| io(dir, e))?.path();
+        let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+        if name.starts_with("worst_") && name.ends_with(".gif") {
+            std::fs::remove_file(&path).map_err(|e| io(&path, e))?;
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -142,6 +161,22 @@ mod tests {
             summary,
             trace: Trace::default(),
         }
+    }
+
+    #[test]
+    fn an_earlier_studys_animations_are_removed_and_nothing_else() {
+        let dir = std::env::temp_dir().join(format!("exo_worst_stale_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        for f in ["worst_1_old_case.gif", "worst_notes.txt", "animation.gif"] {
+            std::fs::write(dir.join(f), b"x").unwrap();
+        }
+        remove_stale(&dir).unwrap();
+        let mut left: Vec<String> =
+            std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        left.sort();
+        assert_eq!(left, ["animation.gif", "worst_notes.txt"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+        remove_stale(&dir).unwrap();
     }
 
     #[test]

@@ -16,14 +16,15 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// Clarabel as the reference (exo-control's tests/qp_backends.rs): gaps and feasibility far
-/// below the 1e-6 the backends are compared to.
+/// Clarabel as the reference: gaps and feasibility far below the 1e-6 the backends are compared
+/// to (1000 times tighter than exo-control's tests/qp_backends.rs: with the QP's friction rows
+/// active where the plan's are, 1e-10 left a spastic run's first tick 1e-5 apart).
 pub fn tight_qp() -> QpSettings {
     QpSettings {
         max_iter: 200,
-        tol_gap_abs: 1e-10,
-        tol_gap_rel: 1e-12,
-        tol_feas: 1e-11,
+        tol_gap_abs: 1e-13,
+        tol_gap_rel: 1e-14,
+        tol_feas: 1e-13,
         iterative_refinement: true,
         ..DomainSettings::default().qp
     }

@@ -123,8 +123,15 @@ impl Assembly {
         let sole =
             |foot| SoleRectangle::from_model(model, foot)?.shrunk(settings.foot_cop_margin_m, "foot_cop_margin_m");
         let soles = [sole(Contact::RightFoot)?, sole(Contact::LeftFoot)?];
-        let mut rows =
-            ContactRows::new(&elim, f.mu_feet, f.mu_chair, f.gamma_feet_m, soles, HalfPlanes::from_polygon(polygon)?)?;
+        let share = settings.cone_share;
+        let mut rows = ContactRows::new(
+            &elim,
+            share * f.mu_feet,
+            share * f.mu_chair,
+            share * f.gamma_feet_m,
+            soles,
+            HalfPlanes::from_polygon(polygon)?,
+        )?;
         if !settings.contact_constraints {
             rows.clear();
         }

@@ -51,6 +51,14 @@ pub struct DomainSettings {
     /// least 0 and less than half the sole's width). Not in the paper (`contact_rows`); the
     /// motions keep theirs 0.02 m inside.
     pub foot_cop_margin_m: f64,
+    /// The share of each contact's friction and torsion cones (eq. 9-11) the QP may use
+    /// (default 0.8; in (0, 1]). Not in the paper. The motions are planned in the same share
+    /// (`trajectories/`, `Settings.friction_share` and `torsion_share`); the rest is left for the
+    /// wrench the controller cannot see: a spastic knee's torque partly squeezes the seated
+    /// chain (feet forward, seat back) without changing any vertical force the sensors read, and
+    /// at the full cone (1) the feet of Table 5's cases left theirs by 3.6-8.2 N in the first
+    /// ticks, at 0.9 by 1.0-2.4 N (docs/robustness/README.md).
+    pub cone_share: f64,
     /// Keep the contact wrenches feasible: the friction, torsion, CoP and ZMP rows of eq. 34
     /// (default true). False gives Section VIII's baseline QP I/O controller: the torque and
     /// user-force error under the dynamics and the torque bounds only.
@@ -75,6 +83,7 @@ impl Default for DomainSettings {
             backend: QpBackend::Clarabel,
             cost_scale: 1e3,
             foot_cop_margin_m: 0.01,
+            cone_share: 0.8,
             contact_constraints: true,
             soft_outputs: false,
         }
@@ -99,6 +108,9 @@ impl DomainSettings {
         }
         if !positive(self.cost_scale) {
             return Err(ControlError::BadSetting { field: "cost_scale" });
+        }
+        if !(positive(self.cone_share) && self.cone_share <= 1.0) {
+            return Err(ControlError::BadSetting { field: "cone_share" });
         }
         Ok(())
     }

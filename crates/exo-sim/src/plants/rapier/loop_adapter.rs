@@ -11,9 +11,10 @@ use crate::plants::loop_plant::{as_state, LoopPlant, PlantOutput, Slip, TickEnd}
 use crate::plants::violations::Violations;
 use crate::plants::wrenches::ContactSet;
 
-/// The rapier plant with the run's bookkeeping: the feet's anchors, the slip record. Its first
-/// tick first brings the contacts to rest under that tick's inputs
-/// ([`RapierPlant::preload`]): the run starts from a person seated at rest.
+/// The rapier plant with the run's bookkeeping: the feet's anchors, the slip record. Its
+/// first readings are the contacts settled under the person's own joint torques, the motors
+/// off ([`RapierPlant::settle`]); its first tick first brings the contacts to rest under that
+/// tick's inputs ([`RapierPlant::preload`]): the run starts from a person seated at rest.
 pub struct RapierLoop {
     /// The plant.
     pub plant: RapierPlant,
@@ -52,8 +53,9 @@ impl LoopPlant for RapierLoop {
     fn feet_anchors(&self) -> [Vector3<f64>; 2] {
         self.anchors
     }
-    fn rest(&mut self, _joint_torque: &[f64; 12]) -> Result<(), PlantError> {
-        Ok(())
+    fn rest(&mut self, joint_torque: &[f64; 12]) -> Result<(), PlantError> {
+        let steps = self.plant.settings().contact_preload_steps;
+        self.plant.settle(&Inputs::new(&[0.0; 12], &[0.0; 3]).with_joint_torque(joint_torque), steps)
     }
 
     fn tick(&mut self, inputs: &Inputs<'_>) -> Result<TickEnd, PlantError> {
