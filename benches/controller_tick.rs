@@ -28,8 +28,8 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use criterion::Criterion;
+use exo_control::contact::Contact;
 use exo_control::controller::{ContactElimination, Controller, ControllerSettings, Phase};
-use exo_control::motion::Contact;
 use exo_control::qp::QpBackend;
 use exo_control::Motion;
 use exo_dynamics::urdf::Base;
@@ -70,7 +70,7 @@ fn recordings() -> Vec<Recording> {
 fn controller(rec: &Recording, backend: QpBackend) -> Controller {
     let mut settings = ControllerSettings::default();
     settings.domain.backend = backend;
-    Controller::new(&rec.model, &rec.motion, &settings).expect("controller")
+    Controller::new(&rec.model, &rec.motion.plan().expect("plan"), &settings).expect("controller")
 }
 
 /// A controller replaying a recording in order, rebuilt (untimed) at the end of the run.

@@ -30,8 +30,14 @@ fn controllers() -> Vec<(String, DomainController, Vec<Knot>)> {
         .domains
         .iter()
         .map(|d| {
-            let su =
-                DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("controller");
+            let su = DomainController::su(
+                &model,
+                &d.plan().expect("plan"),
+                &motion.plan().expect("plan"),
+                None,
+                &DomainSettings::default(),
+            )
+            .expect("controller");
             (d.name.clone(), su, d.knots.iter().map(|k| (k.t, k.q, k.qdot)).collect())
         })
         .collect()

@@ -9,7 +9,9 @@ mod motion_check;
 
 use std::path::PathBuf;
 
-use exo_control::motion::{Contact, Guard, Motion, SupportPolygon};
+use exo_control::contact::Contact;
+use exo_control::motion::Motion;
+use exo_control::plan::{Guard, SupportPolygon};
 use motion_check::{check, check_measured, check_motion, load, repo_root, Violation, G};
 
 /// The committed motions, relative to the repository root.

@@ -54,7 +54,7 @@ fn plant() -> &'static IdealPlant {
 
 fn controller() -> Controller {
     let p = plant();
-    Controller::new(&p.model, &p.motion, &p.settings).expect("the nominal controller builds")
+    Controller::new(&p.model, &p.motion.plan().expect("plan"), &p.settings).expect("the nominal controller builds")
 }
 
 /// Whether every input gets a new controller (`EXO_FUZZ_FRESH_CONTROLLER`).

@@ -15,9 +15,11 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+use exo_control::contact::Contact;
 use exo_control::limits;
-use exo_control::motion::{Contact, Domain, Guard, Knot, Motion};
+use exo_control::motion::{Domain, Knot, Motion};
 use exo_control::motion_bounds::{self, polygon_margin, Bound, Limit, Point, Quantity};
+use exo_control::plan::Guard;
 use exo_control::zmp::WrenchSum;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::{

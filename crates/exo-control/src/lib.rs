@@ -24,17 +24,19 @@
 // arbitrary sensors.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
+extern crate alloc;
+
 pub use exo_dynamics;
 
 pub mod bezier;
+pub mod contact;
 pub mod embedded_qp;
 pub mod outputs;
+pub mod plan;
 pub mod zmp;
 
 #[cfg(feature = "std")]
 pub mod motion;
-#[cfg(feature = "std")]
-pub mod motion_outputs;
 // The bounds a loaded motion keeps (for its tests and its report) and the joints' limits file.
 #[cfg(feature = "std")]
 pub mod limits;

@@ -18,28 +18,26 @@
 //! ```
 //!
 //! The parts: the format's names and numbers ([`format`]), the errors ([`error`]), the checked
-//! data ([`contact`], [`polygon`], [`meta`], [`domain`]), and the loader ([`loader`]) with what it
-//! reads through: the MCAP records ([`records`]), the JSON numbers ([`json`]), the messages as
+//! records ([`meta`], [`domain`]; their contacts, guards, polygons and friction are the core's
+//! [`crate::contact`] and [`crate::plan`]), the loader ([`loader`]) and the
+//! [`crate::plan::Plan`] it fills ([`plan`]), with what the loader reads through: the MCAP records ([`records`]), the JSON numbers ([`json`]), the messages as
 //! serde sees them ([`wire`]) and their checks ([`at`], [`checks`]).
 #![deny(clippy::indexing_slicing)]
 
 mod at;
 mod checks;
-pub mod contact;
 pub mod domain;
 pub mod error;
 pub mod format;
 mod json;
 pub mod loader;
 pub mod meta;
-pub mod polygon;
+pub mod plan;
 mod records;
 mod wire;
 
-pub use contact::{Contact, Guard};
-pub use domain::{Bezier, Domain, Knot, QuadraticTerm, VirtualConstraints};
+pub use domain::{Bezier, Domain, Knot, VirtualConstraints};
 pub use error::MotionError;
 pub use format::*;
 pub use loader::{sha256_hex, Motion};
-pub use meta::{Feet, Friction, Meta, Solver, UrdfRef, User};
-pub use polygon::{SupportPolygon, SupportPolygons, ZmpPolygon};
+pub use meta::{Feet, Meta, Solver, UrdfRef, User};

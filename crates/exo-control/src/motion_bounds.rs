@@ -23,8 +23,9 @@
 
 use exo_dynamics::EXO_JOINT_ORDER;
 
+use crate::contact::Contact;
 use crate::limits::{is_ankle, Limits};
-use crate::motion::{Contact, Domain, Knot, Motion, NQ, NU};
+use crate::motion::{Domain, Knot, Motion, NQ, NU};
 
 /// Gravity, m/s^2 (9.81 everywhere in exo, the optimiser included).
 pub const G: f64 = 9.81;

@@ -37,7 +37,7 @@ fn replay(file: &str, fallback_domains: &[&str]) -> usize {
     // command, which the disturbance estimate would read as a torque.
     let mut settings = ControllerSettings::default();
     settings.disturbance.enabled = false;
-    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    let mut ctrl = Controller::new(&model, &motion.plan().expect("plan"), &settings).expect("controller");
     let mut phases = Vec::new();
     let mut worst_u = 0.0f64;
     let mut fallbacks = 0;
@@ -92,7 +92,8 @@ fn the_command_publishes_the_plans_user_force() {
     // What the loop's user model pushes: the tracked domain's zeta*(t), the knot's own value at
     // a knot time; zero once stopping. Not the QP's zeta.
     let (model, motion) = load("trajectories/chair_to_stand.mcap");
-    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let mut ctrl =
+        Controller::new(&model, &motion.plan().expect("plan"), &ControllerSettings::default()).expect("controller");
     let (mut checked, mut stopping, mut differs) = (0, 0, false);
     for (i, sitting, k) in knots(&motion) {
         let cmd = *ctrl.step(&sensors(k, sitting), k.t).expect("step");
@@ -113,7 +114,8 @@ fn the_command_publishes_the_plans_user_force() {
 #[test]
 fn bad_sensors_give_a_typed_error_and_a_safe_command() {
     let (model, motion) = load("trajectories/chair_to_stand.mcap");
-    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let mut ctrl =
+        Controller::new(&model, &motion.plan().expect("plan"), &ControllerSettings::default()).expect("controller");
     let k = &motion.domains[0].knots[3];
     let good = *ctrl.step(&sensors(k, true), k.t).expect("good tick");
     type Corruption = (&'static str, fn(&mut Sensors));
@@ -153,7 +155,8 @@ fn assert_safe(ctrl: &Controller, err: ControlError, held: &[f64; 12], what: &st
 #[test]
 fn the_watchdog_refuses_stale_and_out_of_order_frames() {
     let (model, motion) = load("trajectories/chair_to_stand.mcap");
-    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let mut ctrl =
+        Controller::new(&model, &motion.plan().expect("plan"), &ControllerSettings::default()).expect("controller");
     let k = &motion.domains[0].knots[3];
     // (Field by field, not `Sensors { stamp, ..base }`: clippy 1.95 crashes on the struct update
     // of this struct in a closure.)
@@ -187,7 +190,8 @@ fn the_watchdog_refuses_stale_and_out_of_order_frames() {
 #[test]
 fn the_watchdog_refuses_an_encoder_jump_the_rates_do_not_explain() {
     let (model, motion) = load("trajectories/chair_to_stand.mcap");
-    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let mut ctrl =
+        Controller::new(&model, &motion.plan().expect("plan"), &ControllerSettings::default()).expect("controller");
     let k = &motion.domains[0].knots[3];
     let frame = |t: f64, dq: f64| {
         let mut s = sensors(k, true);
@@ -230,7 +234,7 @@ fn the_watchdog_finds_a_dead_foot_where_the_sitting_guard_relies_on_it() {
         (s, t)
     };
     // Sitting without a seat sensor: the chair estimate rests on the feet.
-    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    let mut ctrl = Controller::new(&model, &motion.plan().expect("plan"), &settings).expect("controller");
     let (s, t) = frame(0, None, false);
     ctrl.step(&s, t).expect("healthy");
     for j in 1..ticks {
@@ -258,13 +262,13 @@ fn the_watchdog_finds_a_dead_foot_where_the_sitting_guard_relies_on_it() {
     let (s, t) = frame(ticks + 3, None, false);
     assert_eq!(ctrl.step(&s, t).expect("recovered").fault, None);
     // A seat sensor makes the feet irrelevant to the guard: no fault.
-    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    let mut ctrl = Controller::new(&model, &motion.plan().expect("plan"), &settings).expect("controller");
     for j in 0..=2 * ticks {
         let (s, t) = frame(j, Some(k.wrench[14]), j > 0);
         ctrl.step(&s, t).unwrap_or_else(|e| panic!("with a seat sensor, tick {j}: {e}"));
     }
     // Standing, the foot forces steer nothing: no fault either.
-    let mut ctrl = Controller::new(&model, &motion, &settings).expect("controller");
+    let mut ctrl = Controller::new(&model, &motion.plan().expect("plan"), &settings).expect("controller");
     let mut last = None;
     for (_, sitting, k) in knots(&motion) {
         ctrl.step(&sensors(k, sitting), k.t).expect("replay");
@@ -291,7 +295,8 @@ fn an_impossible_qp_falls_back_and_says_so() {
     motion.meta.user.mass_kg = 1e-4;
     let settings = DomainSettings { torque_max_nm: [1e-3; 12], ..DomainSettings::default() };
     let d = &motion.domains[0];
-    let mut dc = DomainController::su(&model, d, &motion.meta, None, &settings).expect("controller");
+    let mut dc = DomainController::su(&model, &d.plan().expect("plan"), &motion.plan().expect("plan"), None, &settings)
+        .expect("controller");
     let k = &d.knots[5];
     let c = *dc.step(k.t, &k.q, &k.qdot).expect("step");
     assert_eq!(c.fallback, Fallback::SoftEquality, "status {:?}", c.status);
@@ -305,8 +310,14 @@ fn with_no_solvable_qp_the_last_command_is_held_within_limits() {
     let d = motion.domains[0].clone();
     let k = &d.knots[5];
     let good = {
-        let mut dc =
-            DomainController::su(&model, &d, &motion.meta, None, &DomainSettings::default()).expect("controller");
+        let mut dc = DomainController::su(
+            &model,
+            &d.plan().expect("plan"),
+            &motion.plan().expect("plan"),
+            None,
+            &DomainSettings::default(),
+        )
+        .expect("controller");
         *dc.step(k.t, &k.q, &k.qdot).expect("step")
     };
     // Frictionless contacts and no torque: the seated posture's contact forces cannot be met
@@ -316,7 +327,8 @@ fn with_no_solvable_qp_the_last_command_is_held_within_limits() {
     motion.meta.friction.gamma_feet_m = 1e-9;
     motion.meta.user.mass_kg = 1e-4;
     let settings = DomainSettings { torque_max_nm: [1e-3; 12], ..DomainSettings::default() };
-    let mut dc = DomainController::su(&model, &d, &motion.meta, None, &settings).expect("controller");
+    let mut dc = DomainController::su(&model, &d.plan().expect("plan"), &motion.plan().expect("plan"), None, &settings)
+        .expect("controller");
     dc.set_last_command(&good.u, &good.zeta);
     let c = *dc.step(k.t, &k.q, &k.qdot).expect("step");
     assert_eq!(c.fallback, Fallback::Hold, "status {:?}", c.status);
@@ -330,10 +342,13 @@ fn a_warm_updated_domain_qp_matches_a_fresh_one() {
     let mut compared = 0;
     for d in &motion.domains {
         let s = DomainSettings::default();
-        let mut warm = DomainController::su(&model, d, &motion.meta, None, &s).expect("warm");
+        let mut warm = DomainController::su(&model, &d.plan().expect("plan"), &motion.plan().expect("plan"), None, &s)
+            .expect("warm");
         for k in &d.knots {
             let w = *warm.step(k.t, &k.q, &k.qdot).expect("warm step");
-            let mut fresh = DomainController::su(&model, d, &motion.meta, None, &s).expect("fresh");
+            let mut fresh =
+                DomainController::su(&model, &d.plan().expect("plan"), &motion.plan().expect("plan"), None, &s)
+                    .expect("fresh");
             let f = *fresh.step(k.t, &k.q, &k.qdot).expect("fresh step");
             assert_eq!(w.fallback, f.fallback, "{} t {}", d.name, k.t);
             if w.fallback != Fallback::None {
@@ -378,8 +393,8 @@ fn literature_outputs_plug_into_the_same_qp() {
         let bezier = BezierOutputs::new(&rows, d.t_start, d.duration).expect("bezier");
         let mut dc = DomainController::su_with_outputs(
             &model,
-            d,
-            &motion.meta,
+            &d.plan().expect("plan"),
+            &motion.plan().expect("plan"),
             None,
             set.clone(),
             bezier,

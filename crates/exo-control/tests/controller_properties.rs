@@ -165,7 +165,8 @@ impl Bench {
             rebuilds: 0,
         };
         // The replay: which stage each nominal tick is in.
-        let mut ctrl = Controller::new(&bench.model, &bench.motion, &settings).expect("controller");
+        let mut ctrl =
+            Controller::new(&bench.model, &bench.motion.plan().expect("plan"), &settings).expect("controller");
         let mut seen = [false; 4];
         for (n, k) in bench.nominal.iter_mut().enumerate() {
             let c = ctrl.step(&k.sensors(), k.t).unwrap_or_else(|e| panic!("{file}: nominal t {}: {e}", k.t));
@@ -184,7 +185,8 @@ impl Bench {
         let fresh = self.slots[s].as_ref().is_none_or(|c| c.phase() != STAGES[s]);
         if fresh {
             self.rebuilds += 1;
-            let mut ctrl = Controller::new(&self.model, &self.motion, &self.settings).expect("controller");
+            let mut ctrl =
+                Controller::new(&self.model, &self.motion.plan().expect("plan"), &self.settings).expect("controller");
             for k in &self.nominal[..=self.stage_start[s]] {
                 ctrl.step(&k.sensors(), k.t).expect("nominal replay");
             }
@@ -739,7 +741,8 @@ fn a_failed_stage_start_gives_the_safe_command() {
     for file in MOTIONS {
         let bench = Bench::new(file, ControllerSettings::default());
         // The first tick.
-        let mut ctrl = Controller::new(&bench.model, &bench.motion, &bench.settings).expect("controller");
+        let mut ctrl =
+            Controller::new(&bench.model, &bench.motion.plan().expect("plan"), &bench.settings).expect("controller");
         let k = &bench.nominal[0];
         let mut bad = k.sensors();
         bad.q[0] = f64::MAX;
@@ -755,7 +758,8 @@ fn a_failed_stage_start_gives_the_safe_command() {
                 continue;
             }
             switches += 1;
-            let mut ctrl = Controller::new(&bench.model, &bench.motion, &bench.settings).expect("controller");
+            let mut ctrl = Controller::new(&bench.model, &bench.motion.plan().expect("plan"), &bench.settings)
+                .expect("controller");
             for p in &bench.nominal[..n] {
                 ctrl.step(&p.sensors(), p.t).expect("nominal replay");
             }

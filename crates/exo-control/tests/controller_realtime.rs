@@ -32,7 +32,8 @@ fn solves(f: Fallback) -> usize {
 fn check(file: &str) {
     let model = Model::from_urdf_file(repo("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
     let motion = Motion::load(repo(file)).expect("motion");
-    let mut ctrl = Controller::new(&model, &motion, &ControllerSettings::default()).expect("controller");
+    let mut ctrl =
+        Controller::new(&model, &motion.plan().expect("plan"), &ControllerSettings::default()).expect("controller");
     let mut ticks = Vec::new();
     for (i, d) in motion.domains.iter().enumerate() {
         let sitting = d.wrench_len() == 15;

@@ -9,7 +9,8 @@ use exo_control::controller::disturbance::{DisturbanceObserver, DisturbanceSetti
 use exo_control::controller::{ContactElimination, ControlError, SoleCorners, NQP, NV};
 
 const NU: usize = exo_dynamics::EXO_NU;
-use exo_control::motion::{Contact, Motion};
+use exo_control::contact::Contact;
+use exo_control::motion::Motion;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};

@@ -6,9 +6,9 @@
 
 use std::path::{Path, PathBuf};
 
+use exo_control::contact::Contact;
 use exo_control::controller::contact_rows::{ContactRows, HalfPlanes};
 use exo_control::controller::{ContactElimination, ControlError, SoleRectangle};
-use exo_control::motion::Contact;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::{frame_placement, Data, Model};
 use nalgebra::Vector3;

@@ -7,7 +7,9 @@ use std::fs;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
-use exo_control::motion::{Contact, Guard, Motion, MotionError, SupportPolygon, ZmpPolygon};
+use exo_control::contact::Contact;
+use exo_control::motion::{Motion, MotionError};
+use exo_control::plan::{Guard, SupportPolygon, ZmpPolygon};
 use mcap::records::MessageHeader;
 use serde_json::Value;
 

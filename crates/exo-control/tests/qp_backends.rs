@@ -33,7 +33,7 @@ fn controller(model: &Model, motion: &Motion, backend: QpBackend) -> Controller 
     };
     let domain = DomainSettings { qp, backend, ..DomainSettings::default() };
     let settings = ControllerSettings { domain, ..ControllerSettings::default() };
-    Controller::new(model, motion, &settings).expect("controller")
+    Controller::new(model, &motion.plan().expect("plan"), &settings).expect("controller")
 }
 
 /// A status as the fallbacks see it: solved (Clarabel's AlmostSolved is solved to its reduced

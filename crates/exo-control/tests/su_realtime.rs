@@ -25,7 +25,14 @@ fn a_tick_allocates_no_more_than_clarabels_solve() {
     let model = Model::from_urdf_file(repo("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
     let motion = Motion::load(repo("trajectories/chair_to_stand.mcap")).expect("motion");
     for d in &motion.domains {
-        let mut su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("new");
+        let mut su = DomainController::su(
+            &model,
+            &d.plan().expect("plan"),
+            &motion.plan().expect("plan"),
+            None,
+            &DomainSettings::default(),
+        )
+        .expect("new");
         let mut counts = Vec::with_capacity(2 * d.knots.len());
         for pass in 0..2 {
             for k in &d.knots {

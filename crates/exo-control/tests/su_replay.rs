@@ -54,7 +54,9 @@ struct Replay {
 
 fn replay(model: &Model, motion: &Motion, name: &str, exact: bool, settings: &DomainSettings) -> Replay {
     let domain = motion.domain(name).expect("domain");
-    let mut su = DomainController::su(model, domain, &motion.meta, None, settings).expect("DomainController::new");
+    let mut su =
+        DomainController::su(model, &domain.plan().expect("plan"), &motion.plan().expect("plan"), None, settings)
+            .expect("DomainController::new");
     let vc = domain.virtual_constraints.to_outputs().expect("vc");
     let mut terms = OutputTerms::new();
     let u_scale = domain.knots.iter().flat_map(|k| k.u).fold(0.0f64, |m, v| m.max(v.abs()));
@@ -144,7 +146,14 @@ fn replay_with_the_knots_output_acceleration_reproduces_u_star() {
 fn qp_sizes() {
     let (model, motion) = load();
     for d in &motion.domains {
-        let su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("new");
+        let su = DomainController::su(
+            &model,
+            &d.plan().expect("plan"),
+            &motion.plan().expect("plan"),
+            None,
+            &DomainSettings::default(),
+        )
+        .expect("new");
         let p = su.pattern();
         println!(
             "{:9}: n {}, equality rows {} ({} nonzeros), inequality rows {} ({} nonzeros: {} wrench rows dense), P {} nonzeros",
@@ -166,7 +175,14 @@ fn qp_sizes() {
 fn bad_states_are_typed_errors() {
     let (model, motion) = load();
     let d = &motion.domains[0];
-    let mut su = DomainController::su(&model, d, &motion.meta, None, &DomainSettings::default()).expect("new");
+    let mut su = DomainController::su(
+        &model,
+        &d.plan().expect("plan"),
+        &motion.plan().expect("plan"),
+        None,
+        &DomainSettings::default(),
+    )
+    .expect("new");
     let k = &d.knots[3];
     let mut q = k.q;
     q[7] = f64::NAN;

@@ -98,7 +98,8 @@ impl Controller {
     ) -> PyResult<Self> {
         let settings = controller_settings("Controller()", settings)?;
         let m = motion.get().inner.clone();
-        let inner = control::Controller::new(model.dynamics(), &m, &settings).map_err(control_err)?;
+        let plan = m.plan().map_err(|e| control_err(e.into()))?;
+        let inner = control::Controller::new(model.dynamics(), &plan, &settings).map_err(control_err)?;
         Ok(Controller { inner, motion: m, settings })
     }
 

@@ -153,7 +153,7 @@ impl Motion {
         friction.set_item("gamma_feet_m", m.friction.gamma_feet_m)?;
         d.set_item("friction", friction)?;
         let polygons = PyDict::new(py);
-        for p in motion::SupportPolygon::ALL {
+        for p in exo_control::plan::SupportPolygon::ALL {
             polygons.set_item(p.name(), array2(py, m.support_polygons.get(p), 2))?;
         }
         d.set_item("support_polygons", polygons)?;

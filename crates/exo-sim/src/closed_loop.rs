@@ -164,7 +164,8 @@ pub fn simulate(
     };
     motion.check_urdf(&controller_urdf)?;
     let controller_model = load_model(&controller_urdf)?;
-    let ctrl = Controller::new(&controller_model, &motion, &settings.controller)?;
+    let plan = motion.plan().map_err(ControlError::from)?;
+    let ctrl = Controller::new(&controller_model, &plan, &settings.controller)?;
     let duration = scenario.duration.unwrap_or(motion.duration() + SETTLE_S);
     let dt = plant_settings.dt;
     let ticks = (duration / dt).round().max(1.0) as usize;

@@ -8,8 +8,8 @@
 use std::path::Path;
 
 use exo_control::controller::{support_polygon, Fallback, Phase};
-use exo_control::motion::ZmpPolygon;
 use exo_control::outputs::OutputSet;
+use exo_control::plan::ZmpPolygon;
 use exo_dynamics::{Data, Model, EXO_JOINT_ORDER};
 use serde::Serialize;
 
@@ -242,10 +242,14 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         }
     }
     let meta = &run.motion.meta;
-    let both =
-        exo_control::controller::contact_rows::HalfPlanes::from_polygon(support_polygon(meta, ZmpPolygon::SpBothOpt))?;
-    let feet =
-        exo_control::controller::contact_rows::HalfPlanes::from_polygon(support_polygon(meta, ZmpPolygon::SpFeetOpt))?;
+    let both = exo_control::controller::contact_rows::HalfPlanes::from_polygon(support_polygon(
+        &meta.support_polygons,
+        ZmpPolygon::SpBothOpt,
+    ))?;
+    let feet = exo_control::controller::contact_rows::HalfPlanes::from_polygon(support_polygon(
+        &meta.support_polygons,
+        ZmpPolygon::SpFeetOpt,
+    ))?;
     let f = &meta.friction;
 
     // Stages, in order of appearance.

@@ -381,7 +381,13 @@ impl Loop {
         if let Some(qp) = settings.qp {
             domain.qp = qp;
         }
-        let sp = DomainController::sp(controller_model, &motion.meta, target_q, &domain, &c.sp)?;
+        let sp = DomainController::sp(
+            controller_model,
+            &motion.plan().map_err(ControlError::from)?,
+            target_q,
+            &domain,
+            &c.sp,
+        )?;
         let plant_settings = settings.plant.with_friction_of(motion.meta.friction);
         let mut plant = IdealPlant::new(plant_model.clone(), plant_settings)
             .map_err(|source| SimError::Build { kind: PlantKind::Ideal, source })?;

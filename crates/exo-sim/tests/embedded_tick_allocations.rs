@@ -75,7 +75,7 @@ fn forced(motion: &Motion, what: &str) -> Vec<Fallback> {
     let model = Model::from_urdf_file(root().join("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
     let mut s = settings(QpBackend::Embedded, DomainSettings::default().qp);
     s.domain.torque_max_nm = [1e-3; 12];
-    let mut ctrl = Controller::new(&model, motion, &s).expect("controller");
+    let mut ctrl = Controller::new(&model, &motion.plan().expect("plan"), &s).expect("controller");
     let mut seen = Vec::new();
     let (last, knots) = motion.domains[0].knots.split_last().expect("knots");
     for k in knots {

@@ -112,7 +112,7 @@ fn bad_models_and_settings_are_build_errors() {
         PlantSettings { gravity: Some([0.0, f64::NAN, 0.0]), ..PlantSettings::default() },
         PlantSettings { event_time_tolerance: -1.0, ..PlantSettings::default() },
         PlantSettings {
-            friction: Some(exo_control::motion::Friction {
+            friction: Some(exo_control::plan::Friction {
                 gamma_feet_m: -0.01,
                 ..exo_sim::plants::ideal::DEFAULT_FRICTION
             }),

@@ -21,7 +21,7 @@ fn run(plant_kind: PlantKind, motion: MotionChoice, duration: Option<f64>, mu_ch
     if let Some(mu_chair) = mu_chair {
         // The motion's own feet friction and torsion, another chair.
         let f = exo_control::Motion::load(root().join(motion.file())).expect("motion").meta.friction;
-        settings.plant.friction = Some(exo_control::motion::Friction { mu_chair, ..f });
+        settings.plant.friction = Some(exo_control::plan::Friction { mu_chair, ..f });
     }
     simulate(&root(), &scenario, &settings, &mut |_| {}).expect("run")
 }

@@ -33,7 +33,7 @@ use nalgebra::{SMatrix, Vector3};
 use super::elimination::{ContactElimination, NC_MAX};
 use super::error::ControlError;
 use super::sole::SoleRectangle;
-use crate::motion::Contact;
+use crate::contact::Contact;
 use crate::zmp::WrenchSum;
 
 /// The most vertices a support polygon may have.

@@ -32,7 +32,7 @@ use nalgebra::{SMatrix, SVector};
 use super::elimination::{ContactElimination, NC_MAX, NQP, NU, NV};
 use super::error::ControlError;
 use super::sole::SoleCorners;
-use crate::motion::Contact;
+use crate::contact::Contact;
 
 /// Rows of the measurement: Fz, Mx, My of each foot, and the seat's Fz.
 const NM: usize = 7;

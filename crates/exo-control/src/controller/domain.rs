@@ -65,8 +65,9 @@ use super::elimination::{ContactElimination, NQP, NU, NV};
 use super::error::{check_finite, ControlError};
 use super::reduction::Reduction;
 use crate::bezier::{BezierOutputs, Reanchor};
-use crate::motion::{Contact, Domain, Meta, ZmpPolygon};
+use crate::contact::Contact;
 use crate::outputs::{OutputSet, OutputTerms, MAX_OUTPUTS};
+use crate::plan::{DomainPlan, Plan, SupportPolygons, ZmpPolygon};
 use crate::qp::{QpError, QpPattern, QpSettings, QpSolver, QpStatus};
 use assembly::{Assembly, Setup};
 use exo_dynamics::Model;
@@ -101,19 +102,18 @@ impl core::fmt::Debug for DomainController {
 
 impl DomainController {
     /// The SU controller of `domain` (its contacts, virtual constraints, Bezier fit and knots) of
-    /// a motion with `meta` (friction, support polygons, user) on `model` (the 18-coordinate exo
+    /// the motion `plan` (friction, support polygons, user mass) on `model` (the 18-coordinate exo
     /// model; cloned), keeping the ZMP in the support polygon of `polygon` (the domain's own when
     /// `None`; see [`support_polygon`]). The QP is set up on the domain's first knot.
     pub fn su(
         model: &Model,
-        domain: &Domain,
-        meta: &Meta,
+        domain: &DomainPlan,
+        plan: &Plan,
         polygon: Option<ZmpPolygon>,
         settings: &DomainSettings,
     ) -> Result<DomainController, ControlError> {
-        let outputs = OutputSet::VirtualConstraints(domain.virtual_constraints.to_outputs()?);
-        let bezier = domain.bezier.to_outputs()?;
-        Self::su_with_outputs(model, domain, meta, polygon, outputs, bezier, settings)
+        let outputs = OutputSet::VirtualConstraints(domain.virtual_constraints.clone());
+        Self::su_with_outputs(model, domain, plan, polygon, outputs, domain.bezier.clone(), settings)
     }
 
     /// As [`DomainController::su`] with other outputs and their desired evolution: the outputs
@@ -122,8 +122,8 @@ impl DomainController {
     /// domain's knots, is the caller's).
     pub fn su_with_outputs(
         model: &Model,
-        domain: &Domain,
-        meta: &Meta,
+        domain: &DomainPlan,
+        plan: &Plan,
         polygon: Option<ZmpPolygon>,
         outputs: OutputSet,
         bezier: BezierOutputs,
@@ -141,9 +141,9 @@ impl DomainController {
             outputs.check_model(model)?;
         }
         let reference = Reference::bezier(model, outputs, bezier, &domain.knots);
-        let polygon = support_polygon(meta, polygon.unwrap_or(domain.zmp_polygon));
+        let polygon = support_polygon(&plan.support_polygons, polygon.unwrap_or(domain.zmp_polygon));
         let start = (first.t, &first.q[..], &first.qdot[..]);
-        let setup = Setup { law: Law::Su, model, contacts: &domain.contacts, polygon, meta, settings, start };
+        let setup = Setup { law: Law::Su, model, contacts: &domain.contacts, polygon, plan, settings, start };
         Self::build(setup, reference)
     }
 
@@ -152,7 +152,7 @@ impl DomainController {
     /// t + dt. The QP is set up at rest at `target_q`.
     pub fn sp(
         model: &Model,
-        meta: &Meta,
+        plan: &Plan,
         target_q: &[f64],
         settings: &DomainSettings,
         sp: &SpSettings,
@@ -161,10 +161,10 @@ impl DomainController {
         sp.validate()?;
         let reference = Reference::set_point(model, target_q, sp)?;
         let contacts = [Contact::RightFoot, Contact::LeftFoot];
-        let polygon = support_polygon(meta, ZmpPolygon::SpFeetOpt);
+        let polygon = support_polygon(&plan.support_polygons, ZmpPolygon::SpFeetOpt);
         let settings = DomainSettings { gains: sp.gains, ..*settings };
         let start = (0.0, target_q, &[0.0; NV][..]);
-        let setup = Setup { law: Law::Sp, model, contacts: &contacts, polygon, meta, settings: &settings, start };
+        let setup = Setup { law: Law::Sp, model, contacts: &contacts, polygon, plan, settings: &settings, start };
         Self::build(setup, reference)
     }
 
@@ -397,10 +397,10 @@ impl DomainController {
 /// correct in: the nominal crouch motion rides the edge of SP_feet_opt for its first 0.2 s of
 /// standing extend, and a controller held to the same edge finds its QP infeasible as soon as
 /// the state is off the optimum by a hair.
-pub fn support_polygon(meta: &Meta, polygon: ZmpPolygon) -> &[[f64; 2]] {
+pub fn support_polygon(polygons: &SupportPolygons, polygon: ZmpPolygon) -> &[[f64; 2]] {
     match polygon {
-        ZmpPolygon::SpBothOpt => &meta.support_polygons.sp_both,
-        ZmpPolygon::SpFeetOpt => &meta.support_polygons.sp_feet,
+        ZmpPolygon::SpBothOpt => &polygons.sp_both,
+        ZmpPolygon::SpFeetOpt => &polygons.sp_feet,
     }
 }
 

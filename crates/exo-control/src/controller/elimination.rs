@@ -29,7 +29,7 @@ use nalgebra::{DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3};
 
 use super::cholesky::LowerFactor;
 use super::error::{check_finite, ControlError};
-use crate::motion::Contact;
+use crate::contact::Contact;
 
 /// Generalised velocities of the exo model (columns of every Jacobian).
 pub const NV: usize = exo_dynamics::EXO_NQ;

@@ -7,8 +7,8 @@ use nalgebra::{DMatrix, DVector};
 
 use super::error::ControlError;
 use crate::bezier::BezierOutputs;
-use crate::motion::Domain;
 use crate::outputs::{OutputError, OutputSet, OutputTerms};
+use crate::plan::DomainPlan;
 
 /// The objectives of the SU stages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -37,8 +37,8 @@ impl Objectives {
 /// the domain's own fit, through the outputs of the optimal motion at the domain's knots (the
 /// way the motion's own outputs were fitted before the Bezier stage). Allocates: construction
 /// only.
-pub fn fit_outputs(model: &Model, domain: &Domain, set: &OutputSet) -> Result<BezierOutputs, ControlError> {
-    let own = domain.bezier.to_outputs()?;
+pub fn fit_outputs(model: &Model, domain: &DomainPlan, set: &OutputSet) -> Result<BezierOutputs, ControlError> {
+    let own = &domain.bezier;
     let (t0, duration, degree) = (own.t_start(), own.duration(), own.degree());
     let n = domain.knots.len();
     if n < degree + 1 {

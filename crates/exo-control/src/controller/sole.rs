@@ -8,7 +8,7 @@
 use exo_dynamics::Model;
 
 use super::error::ControlError;
-use crate::motion::Contact;
+use crate::contact::Contact;
 
 /// A sole rectangle in its sole frame's axes (x forward, y left), m.
 #[derive(Debug, Clone, Copy, PartialEq)]

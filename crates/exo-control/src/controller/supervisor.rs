@@ -54,8 +54,9 @@ use super::objectives::{fit_outputs, Objectives};
 use super::sole::SoleCorners;
 use super::watchdog::{Frame, Watchdog, WatchdogSettings};
 use crate::bezier::Reanchor;
-use crate::motion::{Contact, Domain, Guard, Motion, ZmpPolygon};
+use crate::contact::Contact;
 use crate::outputs::MAX_OUTPUTS;
+use crate::plan::{DomainPlan, Guard, Plan, ZmpPolygon};
 use crate::qp::QpStatus;
 
 /// How far outside its model limits a joint reading may be before it is refused, rad.
@@ -237,10 +238,10 @@ impl core::fmt::Debug for Controller {
 }
 
 impl Controller {
-    /// The controller of `motion` on `model` (the controller's model of the exo-system; it
-    /// should be the motion's, [`Motion::check_urdf`]). Builds every domain's QP and the SP
-    /// QP (all allocation happens here).
-    pub fn new(model: &Model, motion: &Motion, settings: &ControllerSettings) -> Result<Controller, ControlError> {
+    /// The controller of the motion `plan` on `model` (the controller's model of the exo-system;
+    /// it should be the motion's: `Motion::check_urdf` on the host). Builds every domain's QP
+    /// and the SP QP (all allocation happens here).
+    pub fn new(model: &Model, plan: &Plan, settings: &ControllerSettings) -> Result<Controller, ControlError> {
         if !(settings.chair_share_max.is_finite() && (0.0..=1.0).contains(&settings.chair_share_max)) {
             return Err(ControlError::BadSetting { field: "chair_share_max" });
         }
@@ -248,19 +249,19 @@ impl Controller {
             return Err(ControlError::BadSetting { field: "stop_phase" });
         }
         settings.watchdog.validate()?;
-        let last = motion.domains.last().ok_or(ControlError::NoKnots)?;
+        let last = plan.domains.last().ok_or(ControlError::NoKnots)?;
         let target = last.knots.last().ok_or(ControlError::NoKnots)?;
         let ds = &settings.domain;
-        let su = |d: &Domain, polygon: Option<ZmpPolygon>| match settings.objectives.literature_set() {
-            None => DomainController::su(model, d, &motion.meta, polygon, ds),
+        let su = |d: &DomainPlan, polygon: Option<ZmpPolygon>| match settings.objectives.literature_set() {
+            None => DomainController::su(model, d, plan, polygon, ds),
             Some(set) => {
                 let bezier = fit_outputs(model, d, &set)?;
-                DomainController::su_with_outputs(model, d, &motion.meta, polygon, set, bezier, ds)
+                DomainController::su_with_outputs(model, d, plan, polygon, set, bezier, ds)
             }
         };
         let mut stages = Vec::new();
-        for (i, d) in motion.domains.iter().enumerate() {
-            let is_last = i + 1 == motion.domains.len();
+        for (i, d) in plan.domains.iter().enumerate() {
+            let is_last = i + 1 == plan.domains.len();
             match d.guard {
                 Guard::ChairFzZero => stages.push(Stage {
                     phase: Phase::Sitting,
@@ -307,8 +308,8 @@ impl Controller {
         }
         // SP is ours in every configuration: a baseline changes the transient stages only.
         let sp_settings = DomainSettings { contact_constraints: true, soft_outputs: false, ..*ds };
-        let sp = DomainController::sp(model, &motion.meta, &target.q, &sp_settings, &settings.sp)?;
-        let feet = HalfPlanes::from_polygon(motion.meta.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
+        let sp = DomainController::sp(model, plan, &target.q, &sp_settings, &settings.sp)?;
+        let feet = HalfPlanes::from_polygon(plan.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
         let mut joint_limits = [(0.0, 0.0); NU];
         for (j, l) in joint_limits.iter_mut().enumerate() {
             let lim = model.limits(6 + j).ok_or(ControlError::ModelDof { got: model.nv() })?;

@@ -5,14 +5,15 @@ use std::collections::BTreeMap;
 use exo_dynamics::EXO_JOINT_ORDER;
 
 use super::at::{domain_name_ok, to_usize, At};
-use super::contact::{Contact, Guard};
-use super::domain::{Bezier, Knot, QuadraticTerm, VirtualConstraints};
+use super::domain::{Bezier, Knot, VirtualConstraints};
 use super::error::MotionError;
 use super::format::{FEEDFORWARD_INTERPOLATION, FORMAT, FORMAT_VERSION, NQ, ZETA_TOL};
 use super::json::Num;
-use super::meta::{Feet, Friction, Meta, Solver, User};
-use super::polygon::{SupportPolygon, SupportPolygons, ZmpPolygon};
+use super::meta::{Feet, Meta, Solver, User};
 use super::wire::{WireBezier, WireDomain, WireKnot, WireMeta, WireVc};
+use crate::contact::Contact;
+use crate::outputs::QuadraticTerm;
+use crate::plan::{Friction, Guard, SupportPolygon, SupportPolygons, ZmpPolygon};
 
 fn polygon(at: &At<'_>, pts: &[Vec<Num>], field: &str) -> Result<Vec<[f64; 2]>, MotionError> {
     if pts.len() < 3 {

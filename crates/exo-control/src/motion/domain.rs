@@ -2,9 +2,10 @@
 
 use std::collections::BTreeMap;
 
-use super::contact::{Contact, Guard};
 use super::format::{NQ, NU};
-use super::polygon::ZmpPolygon;
+use crate::contact::Contact;
+use crate::outputs::QuadraticTerm;
+use crate::plan::{Guard, ZmpPolygon};
 
 /// One collocation knot (a `/motion/<domain>/knot` message).
 #[derive(Debug, Clone, PartialEq)]
@@ -32,9 +33,6 @@ pub struct Knot {
     /// Centre of mass, world, m.
     pub com: [f64; 3],
 }
-
-/// One quadratic term of h0 (the outputs layer's type, shared).
-pub use crate::outputs::QuadraticTerm;
 
 /// Virtual constraints `h0(q) = H0 q + quadratic terms` (eq. 29) of a domain.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,10 +1,10 @@
 //! The `/motion/meta` message: the model, user, chair, friction, feet, optimiser and units.
 
-use super::polygon::{SupportPolygon, SupportPolygons};
-
 use std::collections::BTreeMap;
 
 use serde::Deserialize;
+
+use crate::plan::{Friction, SupportPolygon, SupportPolygons};
 
 /// The model a motion was made from.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
@@ -24,17 +24,6 @@ pub struct User {
     pub mass_kg: f64,
     /// Height, m.
     pub height_m: f64,
-}
-
-/// Friction coefficients (eq. 9-11).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Friction {
-    /// Feet, |Fx|, |Fy| <= mu Fz / sqrt(2).
-    pub mu_feet: f64,
-    /// Chair.
-    pub mu_chair: f64,
-    /// Feet torsion, |Mz| <= gamma Fz, m.
-    pub gamma_feet_m: f64,
 }
 
 /// Feet placement: the sole centres in the world, m.

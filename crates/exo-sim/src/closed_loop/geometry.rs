@@ -2,8 +2,8 @@
 //! wrenches and the user force ([`exo_control::zmp`], the controller's function), and how far
 //! each foot's own centre of pressure lies outside its sole.
 
+use exo_control::contact::Contact;
 use exo_control::controller::{ControlError, SoleRectangle};
-use exo_control::motion::Contact;
 use exo_control::zmp::WrenchSum;
 use exo_dynamics::{center_of_mass, frame_placement, Data, FrameId, Model};
 use nalgebra::Vector3;

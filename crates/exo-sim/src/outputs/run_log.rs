@@ -35,7 +35,7 @@ use super::WriteError;
 use crate::closed_loop::{Run, Sample};
 use crate::plants::ContactSet;
 use exo_control::controller::{support_polygon, Phase};
-use exo_control::motion::ZmpPolygon;
+use exo_control::plan::ZmpPolygon;
 
 pub mod scene;
 
@@ -134,7 +134,7 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
         .map_err(mcap_err)?;
     let scene_channel = log.writer.add_channel(scene_id, SCENE_TOPIC, "json", &BTreeMap::new()).map_err(mcap_err)?;
     let meta = &run.motion.meta;
-    let polygons = [support_polygon(meta, ZmpPolygon::SpBothOpt), support_polygon(meta, ZmpPolygon::SpFeetOpt)];
+    let polygons = [ZmpPolygon::SpBothOpt, ZmpPolygon::SpFeetOpt].map(|p| support_polygon(&meta.support_polygons, p));
     let mut seat = None;
 
     let mut stage = None;

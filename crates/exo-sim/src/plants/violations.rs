@@ -8,7 +8,7 @@
 //! (eq. 11; the excess in N m).
 
 use crate::plants::wrenches::Wrenches;
-use exo_control::motion::Friction;
+use exo_control::plan::Friction;
 
 /// The worst violations seen over a span of samples, and how many samples had each.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -54,6 +54,6 @@ impl Recording {
 
     /// A fresh controller of the run's motion with `settings`.
     pub fn controller(&self, settings: &ControllerSettings) -> Controller {
-        Controller::new(&self.model, &self.run.motion, settings).expect("controller")
+        Controller::new(&self.model, &self.run.motion.plan().expect("plan"), settings).expect("controller")
     }
 }

@@ -14,8 +14,9 @@ use super::super::sole::SoleRectangle;
 use super::command::Law;
 use super::reference::{Reference, SP_INTEGRAL_OUTPUT};
 use super::settings::DomainSettings;
-use crate::motion::{Contact, Meta};
+use crate::contact::Contact;
 use crate::outputs::{DesiredOutputs, OutputTerms, TrackingError, TrackingGains, MAX_OUTPUTS};
+use crate::plan::Plan;
 use crate::qp::{QpData, QpPattern};
 
 /// Torque-bound rows (two a joint).
@@ -99,8 +100,8 @@ pub(super) struct Setup<'a> {
     pub contacts: &'a [Contact],
     /// The polygon the ZMP is kept in.
     pub polygon: &'a [[f64; 2]],
-    /// The motion's user and friction.
-    pub meta: &'a Meta,
+    /// The plan's user mass and friction.
+    pub plan: &'a Plan,
     /// The settings.
     pub settings: &'a DomainSettings,
     /// The state the QP is set up at: t, q, qdot.
@@ -112,14 +113,14 @@ impl Assembly {
     /// and (not with [`DomainSettings::soft_outputs`]) the reduction of its equality rows
     /// chosen there.
     pub fn new(setup: &Setup<'_>, reference: Reference) -> Result<Self, ControlError> {
-        let Setup { law, model, contacts, polygon, meta, settings, start: (t0, q0, qdot0) } = *setup;
+        let Setup { law, model, contacts, polygon, plan, settings, start: (t0, q0, qdot0) } = *setup;
         settings.validate()?;
-        let weight = meta.user.mass_kg * model.gravity().norm();
+        let weight = plan.user_mass_kg * model.gravity().norm();
         if !(weight.is_finite() && weight > 0.0) {
             return Err(ControlError::BadSetting { field: "user.mass_kg" });
         }
         let elim = ContactElimination::new(model, contacts)?;
-        let f = &meta.friction;
+        let f = &plan.friction;
         let sole =
             |foot| SoleRectangle::from_model(model, foot)?.shrunk(settings.foot_cop_margin_m, "foot_cop_margin_m");
         let soles = [sole(Contact::RightFoot)?, sole(Contact::LeftFoot)?];

@@ -9,8 +9,8 @@ use super::super::elimination::{NU, NV};
 use super::super::error::ControlError;
 use super::settings::SpSettings;
 use crate::bezier::{BezierOutputs, Reanchor};
-use crate::motion::Knot;
 use crate::outputs::{DesiredOutputs, OutputSet, OutputTerms, MAX_OUTPUTS};
+use crate::plan::PlanKnot;
 
 /// The set-point output the SP integral acts on: the mean knee (eq. 35's third).
 pub(super) const SP_INTEGRAL_OUTPUT: usize = 2;
@@ -57,7 +57,7 @@ pub(super) struct JointBounds<'a> {
 
 impl Reference {
     /// SU on `outputs` against `bezier`, the feedforward from `knots` (on `model`).
-    pub fn bezier(model: &Model, outputs: OutputSet, bezier: BezierOutputs, knots: &[Knot]) -> Self {
+    pub fn bezier(model: &Model, outputs: OutputSet, bezier: BezierOutputs, knots: &[PlanKnot]) -> Self {
         let feedforward = knots.iter().map(|k| Feedforward { t: k.t, u: k.u, zeta: k.zeta_torso }).collect();
         Reference::Bezier { outputs, data: Data::new(model), bezier, feedforward }
     }

@@ -7,8 +7,10 @@
 
 use std::path::{Path, PathBuf};
 
+use exo_control::contact::Contact;
 use exo_control::controller::{support_polygon, Phase};
-use exo_control::motion::{Contact, Domain, Knot, ZmpPolygon};
+use exo_control::motion::{Domain, Knot};
+use exo_control::plan::ZmpPolygon;
 use exo_control::Motion;
 
 use super::frame::stage_name;
@@ -56,7 +58,8 @@ impl Track {
     /// stand 1 and SP_feet after (the controller's polygons), the controller's stage.
     pub fn of_run(run: &Run) -> Track {
         let meta = &run.motion.meta;
-        let polygons = [ZmpPolygon::SpBothOpt, ZmpPolygon::SpFeetOpt].map(|p| support_polygon(meta, p).to_vec());
+        let polygons =
+            [ZmpPolygon::SpBothOpt, ZmpPolygon::SpFeetOpt].map(|p| support_polygon(&meta.support_polygons, p).to_vec());
         let times: Vec<f64> = run.samples.iter().map(|s| s.t).collect();
         let moments = frame_samples(&times)
             .into_iter()

@@ -1,6 +1,6 @@
 //! The plant's settings: step sizes, drift stabilisation, guard and friction parameters.
 
-use exo_control::motion::Friction;
+use exo_control::plan::Friction;
 
 use crate::plants::error::BuildError;
 

@@ -1,4 +1,7 @@
-//! The support polygons of a motion and which one a domain keeps its ZMP in.
+//! The support polygons of a motion (eq. 12-14, Fig. 4; DESIGN.md "ZMP"), and which one a domain
+//! keeps its ZMP in. Their vertices are sized once, when a plan is filled.
+
+use alloc::vec::Vec;
 
 /// The support polygon a domain keeps its ZMP in (`domains[i].zmp_polygon`): one of the
 /// optimisation's shrunk polygons of [`SupportPolygons`].

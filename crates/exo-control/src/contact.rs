@@ -1,4 +1,5 @@
-//! A domain's contacts and how it ends.
+//! [`Contact`]: the contacts of the hybrid model (DESIGN.md, "Contacts"): two flat feet and the
+//! chair's point, in the order of their wrenches in Gamma (eq. 4-5).
 
 /// A contact of a domain, in the order of its wrench in Gamma.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,38 +36,6 @@ impl Contact {
             "right_foot" => Some(Contact::RightFoot),
             "left_foot" => Some(Contact::LeftFoot),
             "chair" => Some(Contact::Chair),
-            _ => None,
-        }
-    }
-}
-
-/// How a domain ends.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Guard {
-    /// The chair's vertical force reaches 0 (eq. 6).
-    ChairFzZero,
-    /// The ZMP enters the feet's support polygon.
-    ZmpInFeetPolygon,
-    /// The motion ends (the last domain).
-    End,
-}
-
-impl Guard {
-    /// The guard's name in the file.
-    pub fn name(self) -> &'static str {
-        match self {
-            Guard::ChairFzZero => "chair_fz_zero",
-            Guard::ZmpInFeetPolygon => "zmp_in_feet_polygon",
-            Guard::End => "end",
-        }
-    }
-
-    /// The guard of a name in the file.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "chair_fz_zero" => Some(Guard::ChairFzZero),
-            "zmp_in_feet_polygon" => Some(Guard::ZmpInFeetPolygon),
-            "end" => Some(Guard::End),
             _ => None,
         }
     }

@@ -1,0 +1,65 @@
+//! What the controller allocates, once, at construction: the bytes a firmware's one-time init
+//! arena must hold (lib.rs docs, "Allocation"), for both nominal motions on the embedded QP
+//! backend, counted by the counting allocator; and the tick after it allocates nothing.
+//!
+//! Counted: the [`Plan`] (what the motion image must unpack into) and `Controller::new` on it.
+//! The byte counts are deterministic for one build; the bound (2 %) leaves room for a toolchain
+//! whose `Vec` growth or nalgebra's storage differ, and is small against the figure reported.
+#![cfg(feature = "std")]
+
+use std::path::{Path, PathBuf};
+
+use exo_control::controller::{Controller, ControllerSettings};
+use exo_control::motion::Motion;
+use exo_control::plan::Plan;
+use exo_control::qp::QpBackend;
+use exo_dynamics::urdf::Base;
+use exo_dynamics::Model;
+
+mod common;
+use common::{allocations, bytes, replay, Bytes};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+}
+
+/// The bytes of the plan and of the controller built on it; asserts the ticks over every knot
+/// allocate nothing.
+fn arena(file: &str) -> (Bytes, Bytes) {
+    let model = Model::from_urdf_file(repo("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
+    let motion = Motion::load(repo(file)).expect("motion");
+    let (plan, plan_bytes): (Plan, _) = bytes(|| motion.plan().expect("plan"));
+    let mut settings = ControllerSettings::default();
+    settings.domain.backend = QpBackend::Embedded;
+    let (ctrl, ctrl_bytes) = bytes(|| Controller::new(&model, &plan, &settings).expect("controller"));
+    let mut ctrl = ctrl;
+    for (_, sitting, k) in replay::knots(&motion) {
+        let s = replay::sensors(k, sitting);
+        let n = allocations(|| ctrl.step(&s, k.t).map(|c| c.u));
+        assert_eq!(n, 0, "{file}: tick at {}", k.t);
+    }
+    println!("{file}: plan {plan_bytes:?}, controller {ctrl_bytes:?}");
+    (plan_bytes, ctrl_bytes)
+}
+
+/// `got` is `want` within 2 %.
+fn near(what: &str, got: usize, want: usize) {
+    let err = got.abs_diff(want) as f64 / want as f64;
+    assert!(err <= 0.02, "{what}: {got} bytes, reported {want} (off by {:.1} %)", 100.0 * err);
+}
+
+#[test]
+fn chair_to_stand_init_arena() {
+    let (plan, ctrl) = arena("trajectories/chair_to_stand.mcap");
+    near("chair_to_stand plan, live", plan.live, 52_613);
+    near("chair_to_stand controller, total", ctrl.total, 1_809_884);
+    near("chair_to_stand controller, live", ctrl.live, 1_012_412);
+}
+
+#[test]
+fn chair_to_crouch_to_stand_init_arena() {
+    let (plan, ctrl) = arena("trajectories/chair_to_crouch_to_stand.mcap");
+    near("chair_to_crouch_to_stand plan, live", plan.live, 100_327);
+    near("chair_to_crouch_to_stand controller, total", ctrl.total, 1_809_884);
+    near("chair_to_crouch_to_stand controller, live", ctrl.live, 1_012_412);
+}
