@@ -43,8 +43,6 @@ pub mod limits;
 #[cfg(feature = "std")]
 pub mod motion_bounds;
 
-// The QP layer needs std because Clarabel does (see the module docs).
-#[cfg(feature = "std")]
 pub mod qp;
 
 // The controllers solve their QPs with `qp`, so they need std too.

@@ -1,5 +1,6 @@
-//! A quadratic program of fixed sparsity on Clarabel: set up once, updated in place every
-//! tick, solved without allocating in exo's own code.
+//! A quadratic program of fixed sparsity: set up once, updated in place every tick, solved
+//! without allocating in exo's own code, on either backend ([`QpBackend`], [`QpSolver`]): Clarabel
+//! (std builds, the reference) or the embedded dense solver ([`crate::embedded_qp`], no_std).
 //!
 //! The controller's QP (eq. 34 for SU, eq. 44 for SP) is
 //!
@@ -14,6 +15,8 @@
 //!
 //! - [`QpPattern`]: the dimensions and the sparsity patterns (lists of `(row, col)`; P by its
 //!   upper triangle). The order of each list is the order of the values given later.
+//! - [`QpData`], [`QpSolution`], [`QpStatus`], [`QpError`], [`QpSettings`], [`QpBackend`] and
+//!   [`QpSolver`]: no_std, the same on every build. The rest of this list is Clarabel's backend.
 //! - [`Qp::new`]: builds Clarabel's CSC matrices and its `DefaultSolver` once, from the pattern
 //!   and a first, representative [`QpData`] (Clarabel's Ruiz equilibration is computed from it
 //!   and kept for every later update). All allocation happens here.
@@ -46,10 +49,12 @@
 //! # no_std
 //! Clarabel needs `std` (no `#![no_std]`; `std::collections::HashMap` and `std::time::Instant`
 //! in its timers, `std::io::Write` for its printing on the solve path, `std::fs::File` in its
-//! print targets, thiserror 1 and lazy_static), so this module is behind the `std` feature.
+//! print targets, thiserror 1 and lazy_static), so its backend ([`Qp`], [`QpInfo`], the CSC
+//! layout) is behind the `std` feature; the rest of the module is the no_std core's.
 //!
 //! # Examples
 //! ```
+//! # #[cfg(feature = "std")] {
 //! use exo_control::qp::{Qp, QpData, QpPattern, QpSettings};
 //! // min 1/2 (x0^2 + x1^2) - x0 - x1  s.t.  x0 + x1 = 1,  x0 <= 0.2
 //! let pattern = QpPattern::new(2, 1, 1)
@@ -60,17 +65,26 @@
 //! let mut qp = Qp::new(&pattern, &data, &QpSettings::default())?;
 //! let x = qp.solve()?.x;
 //! assert!((x[0] - 0.2).abs() < 1e-6 && (x[1] - 0.8).abs() < 1e-6);
+//! # }
 //! # Ok::<(), exo_control::qp::QpError>(())
 //! ```
 
 mod backend;
+#[cfg(feature = "std")]
+mod clarabel;
+#[cfg(feature = "std")]
+mod csc;
+mod data;
+mod error;
 mod pattern;
 mod settings;
-mod solver;
 mod status;
 
 pub use backend::{QpBackend, QpSolver};
+#[cfg(feature = "std")]
+pub use clarabel::{Qp, QpInfo};
+pub use data::{QpData, QpSolution};
+pub use error::{PatternDefect, QpError};
 pub use pattern::QpPattern;
 pub use settings::QpSettings;
-pub use solver::{Qp, QpData, QpInfo, QpSolution};
-pub use status::{PatternDefect, QpError, QpStatus};
+pub use status::QpStatus;

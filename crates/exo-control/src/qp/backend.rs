@@ -1,18 +1,31 @@
 //! The controller's QP behind one interface, on either backend ([`QpBackend`]): Clarabel
-//! ([`Qp`], the reference) or the embedded dense solver ([`crate::embedded_qp`], what firmware
-//! runs). Both take the same [`QpPattern`] and [`QpData`]; the embedded one gets the values
+//! (`Qp`, the reference; std builds only) or the embedded dense solver ([`crate::embedded_qp`],
+//! what firmware runs, and the only backend without std). Both take the same [`QpPattern`] and [`QpData`]; the embedded one gets the values
 //! scattered into its dense storage (P's upper triangle, A row-major), zeros off the pattern.
 
-use super::{Qp, QpData, QpError, QpPattern, QpSettings, QpSolution, QpStatus};
+use alloc::boxed::Box;
+use alloc::vec;
+use alloc::vec::Vec;
+
+#[cfg(feature = "std")]
+use super::clarabel::Qp;
+use super::data::{QpData, QpSolution};
+use super::error::QpError;
+use super::pattern::QpPattern;
+use super::settings::QpSettings;
+use super::status::QpStatus;
 use crate::embedded_qp::{EmbeddedQp, EmbeddedQpData, EmbeddedQpError, EmbeddedSettings};
 
-/// Which solver a controller's QPs run on.
+/// Which solver a controller's QPs run on: a setting of std builds (Clarabel by default);
+/// without std the embedded solver is the only one.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum QpBackend {
     /// Clarabel's interior point (the std build's solver and the reference).
+    #[cfg(feature = "std")]
     #[default]
     Clarabel,
     /// The embedded dual active-set solver (no_std, no allocation, warm-started).
+    #[cfg_attr(not(feature = "std"), default)]
     Embedded,
 }
 
@@ -20,6 +33,7 @@ impl QpBackend {
     /// `clarabel` or `embedded`.
     pub fn name(self) -> &'static str {
         match self {
+            #[cfg(feature = "std")]
             QpBackend::Clarabel => "clarabel",
             QpBackend::Embedded => "embedded",
         }
@@ -33,6 +47,7 @@ pub struct QpSolver {
 }
 
 enum Inner {
+    #[cfg(feature = "std")]
     Clarabel(Qp),
     // Boxed: the embedded solver's fixed-capacity storage is 32 kB.
     Embedded(Box<Dense>),
@@ -53,6 +68,7 @@ impl QpSolver {
     /// The QP of `pattern` on `backend`, set up with `data` (Clarabel's equilibration and the
     /// embedded solver's first factor are computed from it). `settings` are Clarabel's; the
     /// embedded solver runs its defaults ([`EmbeddedSettings`]).
+    #[cfg_attr(not(feature = "std"), expect(unused_variables, reason = "the settings are Clarabel's"))]
     pub fn new(
         backend: QpBackend,
         pattern: &QpPattern,
@@ -60,6 +76,7 @@ impl QpSolver {
         settings: &QpSettings,
     ) -> Result<Self, QpError> {
         let inner = match backend {
+            #[cfg(feature = "std")]
             QpBackend::Clarabel => Inner::Clarabel(Qp::new(pattern, data, settings)?),
             QpBackend::Embedded => {
                 let (n, m_eq, m_in) = (pattern.n(), pattern.m_eq(), pattern.m_in());
@@ -82,6 +99,7 @@ impl QpSolver {
     /// New values in the pattern's order (checked: lengths, finiteness).
     pub fn update(&mut self, data: &QpData<'_>) -> Result<(), QpError> {
         match &mut self.inner {
+            #[cfg(feature = "std")]
             Inner::Clarabel(qp) => qp.update(data),
             Inner::Embedded(d) => d.update(data),
         }
@@ -90,6 +108,7 @@ impl QpSolver {
     /// Solves on the current values; anything but a usable x is [`QpError::NotSolved`].
     pub fn solve(&mut self) -> Result<QpSolution<'_>, QpError> {
         match &mut self.inner {
+            #[cfg(feature = "std")]
             Inner::Clarabel(qp) => qp.solve(),
             Inner::Embedded(d) => {
                 if d.singular {
@@ -111,6 +130,7 @@ impl QpSolver {
     /// The backend.
     pub fn backend(&self) -> QpBackend {
         match self.inner {
+            #[cfg(feature = "std")]
             Inner::Clarabel(_) => QpBackend::Clarabel,
             Inner::Embedded(_) => QpBackend::Embedded,
         }

@@ -1,7 +1,8 @@
-//! Solver settings for the controller's QP, with defaults suited to a 1 kHz loop.
+//! Solver settings for the controller's QP, with defaults suited to a 1 kHz loop: Clarabel's
+//! (std builds; the embedded backend runs its own defaults), a setting on every build so that a
+//! controller's settings are one type.
 
-use super::status::QpError;
-use clarabel::solver::DefaultSettings;
+use super::error::QpError;
 
 /// Settings of a [`Qp`](super::Qp), fixed at [`Qp::new`](super::Qp::new).
 ///
@@ -100,27 +101,5 @@ impl QpSettings {
             }
         }
         Ok(())
-    }
-
-    /// Clarabel's settings for these: the fields above, plus what in-place updates need.
-    pub(crate) fn to_clarabel(self) -> DefaultSettings<f64> {
-        DefaultSettings {
-            verbose: false,
-            max_iter: self.max_iter,
-            time_limit: self.time_limit,
-            tol_gap_abs: self.tol_gap_abs,
-            tol_gap_rel: self.tol_gap_rel,
-            tol_feas: self.tol_feas,
-            tol_infeas_abs: self.tol_infeas_abs,
-            tol_infeas_rel: self.tol_infeas_rel,
-            tol_ktratio: self.tol_ktratio,
-            equilibrate_enable: self.equilibrate,
-            iterative_refinement_enable: self.iterative_refinement,
-            presolve_enable: false,
-            input_sparse_dropzeros: false,
-            direct_kkt_solver: true,
-            direct_solve_method: "qdldl".into(),
-            ..DefaultSettings::default()
-        }
     }
 }

@@ -1,13 +1,13 @@
-//! The outcome of a solve ([`QpStatus`]) and everything that can go wrong ([`QpError`]).
+//! [`QpStatus`]: how a solve ended, in the same classes on every backend.
 
 use crate::embedded_qp::EmbeddedStatus;
-use clarabel::solver::SolverStatus;
 
-/// How a solve ended: Clarabel's `SolverStatus`, in exo's own type.
+/// How a solve ended: Clarabel's `SolverStatus` (std builds) or the embedded solver's
+/// [`EmbeddedStatus`], in exo's own type.
 ///
 /// Only [`Solved`](QpStatus::Solved) and [`AlmostSolved`](QpStatus::AlmostSolved) carry a usable
-/// x ([`is_usable`](QpStatus::is_usable)); [`Qp::solve`](super::Qp::solve) turns every other status
-/// into [`QpError::NotSolved`].
+/// x ([`is_usable`](QpStatus::is_usable)); `QpSolver::solve` turns every other status
+/// into [`QpError::NotSolved`](super::QpError::NotSolved).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum QpStatus {
@@ -57,24 +57,6 @@ impl QpStatus {
     }
 }
 
-impl From<SolverStatus> for QpStatus {
-    fn from(s: SolverStatus) -> Self {
-        match s {
-            SolverStatus::Unsolved => QpStatus::Unsolved,
-            SolverStatus::Solved => QpStatus::Solved,
-            SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
-            SolverStatus::PrimalInfeasible => QpStatus::PrimalInfeasible,
-            SolverStatus::AlmostPrimalInfeasible => QpStatus::AlmostPrimalInfeasible,
-            SolverStatus::DualInfeasible => QpStatus::DualInfeasible,
-            SolverStatus::AlmostDualInfeasible => QpStatus::AlmostDualInfeasible,
-            SolverStatus::MaxIterations => QpStatus::MaxIterations,
-            SolverStatus::MaxTime => QpStatus::MaxTime,
-            SolverStatus::NumericalError | SolverStatus::CallbackTerminated => QpStatus::NumericalError,
-            SolverStatus::InsufficientProgress => QpStatus::InsufficientProgress,
-        }
-    }
-}
-
 /// The embedded solver's outcome in the same classes as Clarabel's (`embedded_qp`'s docs).
 impl From<EmbeddedStatus> for QpStatus {
     fn from(s: EmbeddedStatus) -> Self {
@@ -92,77 +74,4 @@ impl core::fmt::Display for QpStatus {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         core::fmt::Debug::fmt(self, f)
     }
-}
-
-/// What is wrong with one entry of a [`QpPattern`](super::QpPattern).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum PatternDefect {
-    /// Row or column outside the matrix.
-    OutOfRange,
-    /// The same (row, col) listed twice.
-    Duplicate,
-    /// A P entry below the diagonal (P is given by its upper triangle).
-    BelowDiagonal,
-}
-
-/// Everything the QP layer reports. No payload allocates; nothing here panics.
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum QpError {
-    /// The QP has no variables.
-    #[error("the QP has no variables (n = 0)")]
-    NoVariables,
-    /// One entry of a pattern is unusable.
-    #[error("pattern of {matrix}: entry {index} at ({row}, {col}): {defect:?}")]
-    BadPattern {
-        /// `"P"`, `"A_eq"` or `"A_in"`.
-        matrix: &'static str,
-        /// Position of the entry in the pattern's list.
-        index: usize,
-        /// Its row.
-        row: usize,
-        /// Its column.
-        col: usize,
-        /// What is wrong with it.
-        defect: PatternDefect,
-    },
-    /// A value slice has the wrong length for the pattern.
-    #[error("{arg}: expected {expected} values, got {got}")]
-    SizeMismatch {
-        /// `"p"`, `"q"`, `"a_eq"`, `"b_eq"`, `"a_in"` or `"b_in"`.
-        arg: &'static str,
-        /// Length the pattern implies.
-        expected: usize,
-        /// Length given.
-        got: usize,
-    },
-    /// A value is NaN or infinite (an infinite bound is refused too: Clarabel caps bounds at
-    /// its "infinity" only at setup, not on update; use a large finite bound instead).
-    #[error("{arg}[{index}] is not finite ({value})")]
-    NonFinite {
-        /// Which slice.
-        arg: &'static str,
-        /// Position in it.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
-    /// A setting is out of range.
-    #[error("setting {field} is out of range")]
-    BadSetting {
-        /// The [`QpSettings`](super::QpSettings) field.
-        field: &'static str,
-    },
-    /// Clarabel refused the problem at setup or an update (its own message).
-    #[error("clarabel rejected the problem: {0}")]
-    Rejected(&'static str),
-    /// The solve ended without a usable x: infeasible, out of iterations or time, numerical trouble.
-    #[error("QP not solved: {status} after {iterations} iterations")]
-    NotSolved {
-        /// How it ended.
-        status: QpStatus,
-        /// Interior-point iterations run.
-        iterations: u32,
-    },
 }

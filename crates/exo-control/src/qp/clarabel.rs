@@ -1,49 +1,14 @@
 //! [`Qp`]: Clarabel's `DefaultSolver` set up once on a [`QpPattern`], updated in place.
 #![deny(clippy::indexing_slicing)]
 
-use super::pattern::{Block, CscLayout, QpPattern};
+use super::csc::{Block, CscLayout};
+use super::data::{QpData, QpSolution};
+use super::error::QpError;
+use super::pattern::QpPattern;
 use super::settings::QpSettings;
-use super::status::{QpError, QpStatus};
+use super::status::QpStatus;
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSolver, IPSolver, SupportedConeT};
-
-/// The values of one QP, each slice in its pattern's order (see [`QpPattern`]).
-///
-/// Lengths: `p` = `nnz_p`, `q` = `n`, `a_eq` = `nnz_a_eq`, `b_eq` = `m_eq`, `a_in` = `nnz_a_in`,
-/// `b_in` = `m_in`. Every value must be finite (checked); P must be positive semidefinite
-/// (not checked: Clarabel then reports a status, typically `DualInfeasible` or a numerical one).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct QpData<'a> {
-    /// P's upper-triangle values.
-    pub p: &'a [f64],
-    /// The linear cost q.
-    pub q: &'a [f64],
-    /// A_eq's values.
-    pub a_eq: &'a [f64],
-    /// The equality right-hand side b_eq.
-    pub b_eq: &'a [f64],
-    /// A_in's values.
-    pub a_in: &'a [f64],
-    /// The inequality bound b_in (`A_in x <= b_in`).
-    pub b_in: &'a [f64],
-}
-
-/// A solution: borrowed from the solver until the next update or solve.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct QpSolution<'a> {
-    /// The minimiser x (length n).
-    pub x: &'a [f64],
-    /// Multipliers of the equality rows (length m_eq), with P x + q + A_eq' y_eq + A_in' y_in = 0.
-    pub y_eq: &'a [f64],
-    /// Multipliers of the inequality rows (length m_in, each >= 0).
-    pub y_in: &'a [f64],
-    /// [`QpStatus::Solved`] or [`QpStatus::AlmostSolved`].
-    pub status: QpStatus,
-    /// Interior-point iterations.
-    pub iterations: u32,
-    /// 1/2 x'Px + q'x at x.
-    pub objective: f64,
-}
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 /// What the last solve did, whether or not it succeeded.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -359,5 +324,47 @@ fn update_rejected(e: clarabel::solver::DataUpdateError) -> QpError {
             QpError::Rejected("update refused: structural zeros dropped")
         }
         _ => QpError::Rejected("update refused: data format"),
+    }
+}
+
+impl QpSettings {
+    /// Clarabel's settings for these: the fields above, plus what in-place updates need.
+    pub(crate) fn to_clarabel(self) -> DefaultSettings<f64> {
+        DefaultSettings {
+            verbose: false,
+            max_iter: self.max_iter,
+            time_limit: self.time_limit,
+            tol_gap_abs: self.tol_gap_abs,
+            tol_gap_rel: self.tol_gap_rel,
+            tol_feas: self.tol_feas,
+            tol_infeas_abs: self.tol_infeas_abs,
+            tol_infeas_rel: self.tol_infeas_rel,
+            tol_ktratio: self.tol_ktratio,
+            equilibrate_enable: self.equilibrate,
+            iterative_refinement_enable: self.iterative_refinement,
+            presolve_enable: false,
+            input_sparse_dropzeros: false,
+            direct_kkt_solver: true,
+            direct_solve_method: "qdldl".into(),
+            ..DefaultSettings::default()
+        }
+    }
+}
+
+impl From<SolverStatus> for QpStatus {
+    fn from(s: SolverStatus) -> Self {
+        match s {
+            SolverStatus::Unsolved => QpStatus::Unsolved,
+            SolverStatus::Solved => QpStatus::Solved,
+            SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
+            SolverStatus::PrimalInfeasible => QpStatus::PrimalInfeasible,
+            SolverStatus::AlmostPrimalInfeasible => QpStatus::AlmostPrimalInfeasible,
+            SolverStatus::DualInfeasible => QpStatus::DualInfeasible,
+            SolverStatus::AlmostDualInfeasible => QpStatus::AlmostDualInfeasible,
+            SolverStatus::MaxIterations => QpStatus::MaxIterations,
+            SolverStatus::MaxTime => QpStatus::MaxTime,
+            SolverStatus::NumericalError | SolverStatus::CallbackTerminated => QpStatus::NumericalError,
+            SolverStatus::InsufficientProgress => QpStatus::InsufficientProgress,
+        }
     }
 }
