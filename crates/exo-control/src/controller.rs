@@ -26,6 +26,8 @@ pub mod disturbance;
 mod domain;
 mod elimination;
 mod error;
+#[cfg(feature = "std")]
+mod literature_fit;
 mod objectives;
 mod reduction;
 mod sole;
@@ -37,7 +39,9 @@ pub use domain::{
 };
 pub use elimination::{ContactElimination, NC_MAX, NQP, NV};
 pub use error::ControlError;
-pub use objectives::{fit_outputs, Objectives};
+#[cfg(feature = "std")]
+pub use literature_fit::fit_outputs;
+pub use objectives::Objectives;
 pub use sole::{SoleCorners, SoleRectangle};
 pub use supervisor::{
     Command, Controller, ControllerSettings, Phase, Sensors, SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N,

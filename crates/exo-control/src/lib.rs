@@ -45,8 +45,6 @@ pub mod motion_bounds;
 
 pub mod qp;
 
-// The controllers solve their QPs with `qp`, so they need std too.
-#[cfg(feature = "std")]
 pub mod controller;
 
 // The motion library: its index (JSON) and the blend of neighbouring cells' motions.

@@ -76,7 +76,8 @@ impl HalfPlanes {
             if e[0] * f[1] - e[1] * f[0] <= 0.0 {
                 return Err(ControlError::Polygon { problem: "not strictly convex and counter-clockwise" });
             }
-            let len = (e[0] * e[0] + e[1] * e[1]).sqrt();
+            // libm's square root is correctly rounded, as std's: the same bits on every build.
+            let len = libm::sqrt(e[0] * e[0] + e[1] * e[1]);
             // Inside is on the left of each edge: outward normal (e_y, -e_x) / |e|.
             let a = [e[1] / len, -e[0] / len];
             hp.a[i] = a;

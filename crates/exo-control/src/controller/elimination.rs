@@ -338,9 +338,9 @@ fn jac_view(m: &mut SMatrix<f64, 6, NV>) -> DMatrixViewMut<'_, f64> {
 
 /// R = Rz(yaw) Ry(pitch) Rx(roll) (the base's ZYX Euler angles, q[3..6]).
 pub(crate) fn torso_rotation(yaw: f64, pitch: f64, roll: f64) -> Matrix3<f64> {
-    let (sy, cy) = yaw.sin_cos();
-    let (sp, cp) = pitch.sin_cos();
-    let (sr, cr) = roll.sin_cos();
+    let (sy, cy) = sin_cos(yaw);
+    let (sp, cp) = sin_cos(pitch);
+    let (sr, cr) = sin_cos(roll);
     Matrix3::new(
         cy * cp,
         cy * sp * sr - sy * cr,
@@ -352,4 +352,17 @@ pub(crate) fn torso_rotation(yaw: f64, pitch: f64, roll: f64) -> Matrix3<f64> {
         cp * sr,
         cp * cr,
     )
+}
+
+/// `(sin x, cos x)`: the platform's `sin_cos` with std (the host's bits, unchanged), libm's
+/// without.
+fn sin_cos(x: f64) -> (f64, f64) {
+    #[cfg(feature = "std")]
+    {
+        x.sin_cos()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        (libm::sin(x), libm::cos(x))
+    }
 }

@@ -1,4 +1,5 @@
-//! [`ControlError`]: everything the controllers report. Small, `Copy`, no heap payloads.
+//! [`ControlError`]: everything the controllers report. Small, `Copy`, no heap payloads; its
+//! `Display` by hand (no_std).
 
 use exo_dynamics::DynError;
 
@@ -6,11 +7,10 @@ use crate::outputs::OutputError;
 use crate::qp::{QpError, QpStatus};
 
 /// What went wrong building or running a controller.
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum ControlError {
     /// An argument has the wrong length.
-    #[error("argument `{arg}` has length {got}, expected {expected}")]
     SizeMismatch {
         /// The argument (`"q"`, `"qdot"`, `"command"`).
         arg: &'static str,
@@ -20,7 +20,6 @@ pub enum ControlError {
         got: usize,
     },
     /// An input holds a NaN or an infinity.
-    #[error("argument `{arg}` has a NaN or infinite entry at index {index}")]
     NonFinite {
         /// The argument (`"t"`, `"q"`, `"qdot"`, `"command"`).
         arg: &'static str,
@@ -29,7 +28,6 @@ pub enum ControlError {
     },
     /// A sensor reading is out of its plausible range (a joint far outside its limits, a rate
     /// or a force too large to be real).
-    #[error("sensor `{arg}` index {index} reads {value}, out of range")]
     SensorOutOfRange {
         /// The reading (`"q"`, `"qdot"`, `"foot_forces"`; the seat force is the last
         /// `foot_forces` index + 1).
@@ -41,7 +39,6 @@ pub enum ControlError {
     },
     /// The sensor frame is stale: stamped more than the watchdog's age limit before the tick,
     /// after it, or before the previous frame (out of order).
-    #[error("sensor frame stamped {stamp} s is stale or out of order at t = {t} s")]
     StaleSensors {
         /// When the readings were taken, s.
         stamp: f64,
@@ -51,7 +48,6 @@ pub enum ControlError {
     /// The watchdog found readings that contradict each other: `"encoder"` (q index `index`
     /// moved by `value` rad more than its rates explain) or `"foot"` (foot `index`, 0 right,
     /// 1 left, reads nothing while the controller's solution puts `value` N on it).
-    #[error("inconsistent sensors: {check} check, index {index}, value {value}")]
     InconsistentSensors {
         /// Which check: `"encoder"` or `"foot"`.
         check: &'static str,
@@ -62,59 +58,48 @@ pub enum ControlError {
     },
     /// The model lacks a frame the controller needs (`r_sole`, `l_sole`, `sitting_point`,
     /// `torso_top`), or is not the 18-coordinate exo model.
-    #[error("the model has no frame `{name}`")]
     MissingFrame {
         /// The frame's name.
         name: &'static str,
     },
     /// The model's coordinates are not the 18 of `EXO_JOINT_ORDER`.
-    #[error("the model has {got} velocities, the controller needs 18 (EXO_JOINT_ORDER)")]
     ModelDof {
         /// The model's nv.
         got: usize,
     },
     /// The domain's contacts are not a prefix-ordered subset the controller handles
     /// (Gamma order: right foot, left foot, then optionally the chair).
-    #[error("domain contacts: {problem}")]
     Contacts {
         /// What is wrong.
         problem: &'static str,
     },
     /// The domain's support polygon is unusable (fewer than 3 vertices, too many, not finite,
     /// not strictly convex and counter-clockwise).
-    #[error("support polygon: {problem}")]
     Polygon {
         /// What is wrong.
         problem: &'static str,
     },
     /// The domain has no knots (no feedforward u*, zeta*).
-    #[error("the domain has no knots")]
     NoKnots,
     /// A setting (or a meta value used as one) is out of range.
-    #[error("setting {field} is out of range")]
     BadSetting {
         /// The field.
         field: &'static str,
     },
     /// A matrix that must be positive definite is not (its Cholesky factorisation failed):
     /// `"D"` (the inertia matrix) or `"J D^-1 J^T"` (the contacts are not independent).
-    #[error("{matrix} is not positive definite")]
     NotPositiveDefinite {
         /// Which matrix.
         matrix: &'static str,
     },
     /// A dynamics call failed.
-    #[error("dynamics: {0}")]
     Dynamics(DynError),
     /// The outputs layer (virtual constraints, Bezier, gains) failed.
-    #[error("outputs: {0}")]
     Outputs(OutputError),
     /// The QP layer refused the pattern, the settings or the data.
-    #[error("QP: {0}")]
     Qp(QpError),
     /// The QP was not solved (infeasible, out of iterations, numerical trouble).
     /// (The domain controllers fall back instead of returning it; the raw QP layer returns it.)
-    #[error("QP not solved: {status} after {iterations} iterations")]
     NotSolved {
         /// How the solve ended.
         status: QpStatus,
@@ -122,6 +107,45 @@ pub enum ControlError {
         iterations: u32,
     },
 }
+
+impl core::fmt::Display for ControlError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ControlError::SizeMismatch { arg, got, expected } => {
+                write!(f, "argument `{arg}` has length {got}, expected {expected}")
+            }
+            ControlError::NonFinite { arg, index } => {
+                write!(f, "argument `{arg}` has a NaN or infinite entry at index {index}")
+            }
+            ControlError::SensorOutOfRange { arg, index, value } => {
+                write!(f, "sensor `{arg}` index {index} reads {value}, out of range")
+            }
+            ControlError::StaleSensors { stamp, t } => {
+                write!(f, "sensor frame stamped {stamp} s is stale or out of order at t = {t} s")
+            }
+            ControlError::InconsistentSensors { check, index, value } => {
+                write!(f, "inconsistent sensors: {check} check, index {index}, value {value}")
+            }
+            ControlError::MissingFrame { name } => write!(f, "the model has no frame `{name}`"),
+            ControlError::ModelDof { got } => {
+                write!(f, "the model has {got} velocities, the controller needs 18 (EXO_JOINT_ORDER)")
+            }
+            ControlError::Contacts { problem } => write!(f, "domain contacts: {problem}"),
+            ControlError::Polygon { problem } => write!(f, "support polygon: {problem}"),
+            ControlError::NoKnots => write!(f, "the domain has no knots"),
+            ControlError::BadSetting { field } => write!(f, "setting {field} is out of range"),
+            ControlError::NotPositiveDefinite { matrix } => write!(f, "{matrix} is not positive definite"),
+            ControlError::Dynamics(e) => write!(f, "dynamics: {e}"),
+            ControlError::Outputs(e) => write!(f, "outputs: {e}"),
+            ControlError::Qp(e) => write!(f, "QP: {e}"),
+            ControlError::NotSolved { status, iterations } => {
+                write!(f, "QP not solved: {status} after {iterations} iterations")
+            }
+        }
+    }
+}
+
+impl core::error::Error for ControlError {}
 
 impl From<DynError> for ControlError {
     fn from(e: DynError) -> Self {

@@ -1,14 +1,8 @@
 //! Which outputs the SU stages track: the motion file's virtual constraints (ours, Section
-//! IV-C) or the literature's objectives of eq. 36, whose desired evolution is fitted here.
-#![deny(clippy::indexing_slicing)]
+//! IV-C) or the literature's objectives of eq. 36, whose desired evolution
+//! [`super::literature_fit`] fits (std builds).
 
-use exo_dynamics::{Data, Model};
-use nalgebra::{DMatrix, DVector};
-
-use super::error::ControlError;
-use crate::bezier::BezierOutputs;
-use crate::outputs::{OutputError, OutputSet, OutputTerms};
-use crate::plan::DomainPlan;
+use crate::outputs::OutputSet;
 
 /// The objectives of the SU stages.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -30,57 +24,5 @@ impl Objectives {
             Objectives::Literature1 => Some(OutputSet::Literature1),
             Objectives::Literature2 => Some(OutputSet::Literature2),
         }
-    }
-}
-
-/// The desired evolution of `set` over `domain`: the least-squares Bezier, of the degree of
-/// the domain's own fit, through the outputs of the optimal motion at the domain's knots (the
-/// way the motion's own outputs were fitted before the Bezier stage). Allocates: construction
-/// only.
-pub fn fit_outputs(model: &Model, domain: &DomainPlan, set: &OutputSet) -> Result<BezierOutputs, ControlError> {
-    let own = &domain.bezier;
-    let (t0, duration, degree) = (own.t_start(), own.duration(), own.degree());
-    let n = domain.knots.len();
-    if n < degree + 1 {
-        return Err(ControlError::NoKnots);
-    }
-    let mut data = Data::new(model);
-    let mut terms = OutputTerms::new();
-    let ny = set.ny();
-    let mut basis = DMatrix::zeros(n, degree + 1);
-    let mut values = DMatrix::zeros(n, ny);
-    for (i, k) in domain.knots.iter().enumerate() {
-        let s = ((k.t - t0) / duration).clamp(0.0, 1.0);
-        for (j, b) in basis.row_mut(i).iter_mut().enumerate() {
-            *b = binomial(degree, j) * s.powi(j as i32) * (1.0 - s).powi((degree - j) as i32);
-        }
-        set.evaluate(model, &mut data, &k.q, &k.qdot, &mut terms)?;
-        for (v, h) in values.row_mut(i).iter_mut().zip(terms.h().iter()) {
-            *v = *h;
-        }
-    }
-    let svd = basis.svd(true, true);
-    let mut rows = Vec::with_capacity(ny);
-    for r in 0..ny {
-        let column: DVector<f64> = values.column(r).into_owned();
-        let c = svd
-            .solve(&column, 1e-12)
-            .map_err(|_| ControlError::Outputs(OutputError::NonFinite { arg: "literature fit", index: r }))?;
-        rows.push(c.iter().copied().collect::<Vec<f64>>());
-    }
-    Ok(BezierOutputs::new(&rows, t0, duration)?)
-}
-
-fn binomial(n: usize, k: usize) -> f64 {
-    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::binomial;
-
-    #[test]
-    fn binomials() {
-        assert_eq!([binomial(5, 0), binomial(5, 2), binomial(7, 3), binomial(7, 7)], [1.0, 10.0, 35.0, 1.0]);
     }
 }

@@ -17,6 +17,9 @@
 //! (benches/README.md, "The SU controller's tick"). Rows that touch no basic column keep their
 //! sparsity. Allocation-free after [`Reduction::new`].
 
+use alloc::vec;
+use alloc::vec::Vec;
+
 use nalgebra::{SMatrix, SVector, LU};
 
 use super::elimination::{NQP, NU};

@@ -42,6 +42,8 @@
 //! while the sitting guard relies on it; that one degrades the guard instead of stopping).
 #![deny(clippy::indexing_slicing)]
 
+use alloc::vec::Vec;
+
 use exo_dynamics::Model;
 use nalgebra::SVector;
 
@@ -50,7 +52,9 @@ use super::disturbance::{DisturbanceObserver, DisturbanceSettings, ForceReadings
 use super::domain::{DomainCommand, DomainController, DomainSettings, Fallback, SpSettings};
 use super::elimination::{NC_MAX, NQP, NU, NV};
 use super::error::ControlError;
-use super::objectives::{fit_outputs, Objectives};
+#[cfg(feature = "std")]
+use super::literature_fit::fit_outputs;
+use super::objectives::Objectives;
 use super::sole::SoleCorners;
 use super::watchdog::{Frame, Watchdog, WatchdogSettings};
 use crate::bezier::Reanchor;
@@ -254,10 +258,14 @@ impl Controller {
         let ds = &settings.domain;
         let su = |d: &DomainPlan, polygon: Option<ZmpPolygon>| match settings.objectives.literature_set() {
             None => DomainController::su(model, d, plan, polygon, ds),
+            #[cfg(feature = "std")]
             Some(set) => {
                 let bezier = fit_outputs(model, d, &set)?;
                 DomainController::su_with_outputs(model, d, plan, polygon, set, bezier, ds)
             }
+            // The literature fit is std's (its module docs).
+            #[cfg(not(feature = "std"))]
+            Some(_) => Err(ControlError::BadSetting { field: "objectives: the literature fit needs std" }),
         };
         let mut stages = Vec::new();
         for (i, d) in plan.domains.iter().enumerate() {

@@ -2,6 +2,9 @@
 //! tracking) and the QP of the module docs in its pattern's order, in full over x and reduced
 //! over z ([`Reduction`]), plus the soft-equality fallback's.
 
+use alloc::vec;
+use alloc::vec::Vec;
+
 use exo_dynamics::Model;
 use nalgebra::SMatrix;
 

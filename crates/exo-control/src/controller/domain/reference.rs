@@ -3,6 +3,8 @@
 //! SU and SP differ in what the outputs are, what they should be and what the cost tracks is a
 //! method here.
 
+use alloc::vec::Vec;
+
 use exo_dynamics::{Data, Model};
 
 use super::super::elimination::{NU, NV};

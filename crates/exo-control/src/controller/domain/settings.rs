@@ -36,8 +36,9 @@ pub struct DomainSettings {
     /// iterations a tick, against 14-18 with Clarabel's equilibration, which scales the cost
     /// back down; benches/README.md). The soft-equality fallback is always equilibrated.
     pub qp: QpSettings,
-    /// The QP solver (default Clarabel; [`QpBackend::Embedded`]: the no_std dual active-set
-    /// solver, whose own defaults replace `qp`'s tolerances).
+    /// The QP solver ([`QpBackend::default`]: Clarabel with std, the embedded one without;
+    /// [`QpBackend::Embedded`]: the no_std dual active-set solver, whose own defaults replace
+    /// `qp`'s tolerances).
     pub backend: QpBackend,
     /// The factor the QP's cost is multiplied by (default 1e3; > 0); the minimiser is the same.
     /// It sets the balance of cost and rows in Clarabel's initial point (a least-squares solve
@@ -72,7 +73,7 @@ impl Default for DomainSettings {
             zeta_lateral_max_n: 1.0,
             soft_equality_weight: 1e4,
             qp: QpSettings { equilibrate: false, ..QpSettings::default() },
-            backend: QpBackend::Clarabel,
+            backend: QpBackend::default(),
             cost_scale: 1e3,
             foot_cop_margin_m: 0.01,
             contact_constraints: true,
