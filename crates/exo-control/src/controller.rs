@@ -12,10 +12,12 @@
 //! 2. the virtual constraints y, ydot against the Bezier h_d(t) and the commanded output
 //!    acceleration Y = d2h_d - Kd ydot - Kp y (eq. 17-19);
 //! 3. the reduced QP over x ([`contact_rows`]: Fz >= 0, friction, torsion, each foot's CoP in
-//!    its sole, ZMP in the support polygon; torque and user-force bounds), updated in place and solved by Clarabel
-//!    ([`crate::qp`]).
+//!    its sole, ZMP in the support polygon; torque and user-force bounds), updated in place and
+//!    solved on the QP backend ([`crate::qp`]: Clarabel with std, the embedded solver).
 //!
-//! Everything is allocated in the constructors; a tick allocates nothing of exo's own
+//! no_std: it is built from a [`crate::plan::Plan`]; only the literature objectives' fit
+//! (`fit_outputs`) needs std. Everything is allocated in the constructors (lib.rs, "Allocation",
+//! gives the bytes); a tick allocates nothing of exo's own
 //! (Clarabel's `solve` makes one allocation, see [`crate::qp`]; on the embedded backend a tick
 //! allocates nothing at all, fallbacks included: exo-sim's tests/embedded_tick_allocations.rs)
 //! and never panics.

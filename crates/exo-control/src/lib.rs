@@ -1,19 +1,50 @@
 //! exo-control: the real-time QP input-output controllers (SU, SP) and the hybrid
 //! supervisor of the sit-to-stand motions (Mungai & Grizzle 2021, Sections IV and VI).
 //!
-//! Without the `std` feature (on by default) the crate is `no_std` and holds the outputs layer:
-//! [`outputs`] (virtual constraints, the set-point and literature output sets with the CoM rows,
-//! tracking errors), [`bezier`] (h_d(t), re-anchoring) and [`zmp`] (eq. 12-14), all fixed-size
-//! and allocation-free, and [`embedded_qp`], the controller's dense QP solved by a dual active-set
-//! method in fixed-capacity storage.
+//! Without the `std` feature (on by default) the crate is `no_std` + `alloc` and holds the whole
+//! real-time controller, construction included, as firmware links it:
+//! - [`controller`]: the SU and SP domain controllers with their fallbacks, the supervisor of
+//!   Fig. 5 (`Controller::new`, `Controller::step`), the watchdog, the disturbance observer, the
+//!   contact elimination, the contact rows and the reduction of the equality rows;
+//! - what it is built from: [`plan`] (the domains, knots, guards, support polygons and friction
+//!   of a motion) and [`contact`];
+//! - the outputs layer: [`outputs`] (virtual constraints, the set-point and literature output
+//!   sets with the CoM rows, tracking errors), [`bezier`] (h_d(t), re-anchoring) and [`zmp`]
+//!   (eq. 12-14);
+//! - [`qp`] (pattern, data, status, errors, settings, the backend choice) on its one no_std
+//!   backend, [`embedded_qp`]: the dense QP solved by a dual active-set method in fixed-capacity
+//!   storage.
+//!
 //! What needs `std`, and why:
-//! - `qp`: Clarabel 0.11.1 is a `std` crate (its solver keeps `std::time::Instant` timers in
-//!   hash maps, its settings and errors use `String` and `serde_json`); there is no `no_std`
-//!   build of it;
-//! - `controller` (the SU and SP QPs, the supervisor): it solves with `qp`, nothing else of it
-//!   needs `std` (fixed-size nalgebra matrices; its `Vec`s are sized once in the constructors);
-//! - `motion`: the MCAP motion files (file IO, zstd, JSON, SHA-256), `motion_bounds`, the
-//!   bounds a loaded motion keeps, and `limits`, the joints' limits file they take.
+//! - the Clarabel backend of [`qp`] (`qp::Qp`): Clarabel 0.11.1 is a `std` crate (its solver
+//!   keeps `std::time::Instant` timers in hash maps, its settings and errors use `String` and
+//!   `serde_json`); there is no `no_std` build of it. With std, [`qp::QpBackend`] chooses
+//!   between it (the default, the reference) and the embedded solver;
+//! - `controller::fit_outputs`, the literature baselines' Bezier fit (least squares on heap
+//!   matrices, `f64::powi`; its module docs): without std the literature objectives are a
+//!   setting error;
+//! - `motion`: the MCAP motion files (file IO, zstd, JSON, SHA-256), which fill a [`plan::Plan`]
+//!   (`Motion::plan`); `motion_bounds`, the bounds a loaded motion keeps, and `limits`, the
+//!   joints' limits file they take; the motion library (`library`, `blend`, `chair_estimate`).
+//!
+//! # Allocation
+//! The core allocates through `alloc` while it is built and never after: a tick allocates
+//! nothing, its fallbacks included (exo-sim's tests/embedded_tick_allocations.rs on whole
+//! closed loops; tests/init_arena.rs). What a firmware's one-time init arena must hold:
+//! - the [`plan::Plan`]: per domain its contacts, knots (t, q, qdot, u*, zeta*) and its virtual
+//!   constraints and Bezier fit (fixed-capacity values), and the five support polygons' vertices;
+//! - what `Controller::new` allocates on it: one domain controller per stage of Fig. 5 (3 for
+//!   each nominal motion) and the SP one, each with its own clone of the `exo_dynamics::Model`
+//!   (12 kB) and `exo_dynamics::Data` workspaces (20.5 kB each), its QP pattern and value buffers,
+//!   the reduction's, the knots' feedforward, and two QP solvers (the law's and the
+//!   soft-equality one), each on the embedded backend a boxed fixed-capacity solver (32.8 kB)
+//!   with its dense scatter buffers; and the supervisor's stage list (58 kB a stage).
+//!
+//! Measured on the embedded backend (tests/init_arena.rs, this toolchain, to 2 %): the plan
+//! holds 52 613 bytes for chair-to-stand and 100 327 for chair-to-crouch-to-stand;
+//! `Controller::new` then allocates 1 577 404 and 1 635 524 bytes in all (what a bump arena
+//! that never frees needs), at most 980 020 and 1 038 140 live at once, and keeps 954 292 and
+//! 1 012 412.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 // Panic-free library code (issue 8): no unwrap, expect or panic outside the tests; no indexing

@@ -17,11 +17,12 @@
 //! # Ok::<(), exo_control::motion::MotionError>(())
 //! ```
 //!
-//! The parts: the format's names and numbers ([`format`]), the errors ([`error`]), the checked
-//! records ([`meta`], [`domain`]; their contacts, guards, polygons and friction are the core's
-//! [`crate::contact`] and [`crate::plan`]), the loader ([`loader`]) and the
-//! [`crate::plan::Plan`] it fills ([`plan`]), with what the loader reads through: the MCAP records ([`records`]), the JSON numbers ([`json`]), the messages as
-//! serde sees them ([`wire`]) and their checks ([`at`], [`checks`]).
+//! The parts: the format's names and numbers ([`mod@format`]), the errors ([`error`]), the
+//! checked records ([`meta`], [`domain`]; their contacts, guards, polygons and friction are the
+//! core's [`crate::contact`] and [`crate::plan`]), the loader ([`loader`]) and the
+//! [`crate::plan::Plan`] it fills ([`plan`]); the loader reads through private modules: the
+//! MCAP records (`records`), the JSON numbers (`json`), the messages as serde sees them (`wire`)
+//! and their checks (`at`, `checks`).
 #![deny(clippy::indexing_slicing)]
 
 mod at;

@@ -2,9 +2,11 @@
 //! arena must hold (lib.rs docs, "Allocation"), for both nominal motions on the embedded QP
 //! backend, counted by the counting allocator; and the tick after it allocates nothing.
 //!
-//! Counted: the [`Plan`] (what the motion image must unpack into) and `Controller::new` on it.
-//! The byte counts are deterministic for one build; the bound (2 %) leaves room for a toolchain
-//! whose `Vec` growth or nalgebra's storage differ, and is small against the figure reported.
+//! Counted: the [`Plan`] (its bytes live: what the motion image must unpack into) and
+//! `Controller::new` on it: every byte it allocates (a bump arena that never frees must hold
+//! them all), the most live at once (an arena that frees) and what stays live. The counts are
+//! deterministic for one build; the bound (2 %) leaves room for a toolchain whose `Vec` growth
+//! or nalgebra's storage differ, and is small against the figures reported.
 #![cfg(feature = "std")]
 
 use std::path::{Path, PathBuf};
@@ -52,14 +54,16 @@ fn near(what: &str, got: usize, want: usize) {
 fn chair_to_stand_init_arena() {
     let (plan, ctrl) = arena("trajectories/chair_to_stand.mcap");
     near("chair_to_stand plan, live", plan.live, 52_613);
-    near("chair_to_stand controller, total", ctrl.total, 1_809_884);
-    near("chair_to_stand controller, live", ctrl.live, 1_012_412);
+    near("chair_to_stand controller, total", ctrl.total, 1_577_404);
+    near("chair_to_stand controller, peak", ctrl.peak, 980_020);
+    near("chair_to_stand controller, live", ctrl.live, 954_292);
 }
 
 #[test]
 fn chair_to_crouch_to_stand_init_arena() {
     let (plan, ctrl) = arena("trajectories/chair_to_crouch_to_stand.mcap");
     near("chair_to_crouch_to_stand plan, live", plan.live, 100_327);
-    near("chair_to_crouch_to_stand controller, total", ctrl.total, 1_809_884);
+    near("chair_to_crouch_to_stand controller, total", ctrl.total, 1_635_524);
+    near("chair_to_crouch_to_stand controller, peak", ctrl.peak, 1_038_140);
     near("chair_to_crouch_to_stand controller, live", ctrl.live, 1_012_412);
 }

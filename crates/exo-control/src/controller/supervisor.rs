@@ -267,7 +267,8 @@ impl Controller {
             #[cfg(not(feature = "std"))]
             Some(_) => Err(ControlError::BadSetting { field: "objectives: the literature fit needs std" }),
         };
-        let mut stages = Vec::new();
+        // One stage a domain, and one more where the last domain splits (Appendix D-1).
+        let mut stages = Vec::with_capacity(plan.domains.len() + 1);
         for (i, d) in plan.domains.iter().enumerate() {
             let is_last = i + 1 == plan.domains.len();
             match d.guard {

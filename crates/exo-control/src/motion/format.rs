@@ -30,7 +30,7 @@ pub const TIME_TOL: f64 = 1e-9;
 /// `zeta_torso` must equal `R(q)^T zeta_world` to this, scaled by `max(1, |zeta|)`.
 pub const ZETA_TOL: f64 = 1e-9;
 /// The longest MCAP record accepted, in a chunk or not, bytes (16 MiB; a motion file's largest
-/// record, its meta message, is a few kB). A longer declared length is [`MotionError::Corrupt`]
+/// record, its meta message, is a few kB). A longer declared length is [`MotionError::Corrupt`](super::MotionError::Corrupt)
 /// before anything is allocated for it.
 pub const MAX_RECORD_BYTES: usize = 16 << 20;
 

@@ -3,7 +3,7 @@
 
 use super::status::QpStatus;
 
-/// The values of one QP, each slice in its pattern's order (see [`QpPattern`]).
+/// The values of one QP, each slice in its pattern's order (see [`QpPattern`](super::QpPattern)).
 ///
 /// Lengths: `p` = `nnz_p`, `q` = `n`, `a_eq` = `nnz_a_eq`, `b_eq` = `m_eq`, `a_in` = `nnz_a_in`,
 /// `b_in` = `m_in`. Every value must be finite (checked); P must be positive semidefinite
