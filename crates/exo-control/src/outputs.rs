@@ -14,7 +14,7 @@
 //!
 //! Everything here is fixed-capacity ([`MAX_OUTPUTS`] outputs, [`MAX_QUADRATIC_TERMS`]
 //! quadratic terms, nalgebra's stack matrices): no allocation, no panic on any input, `no_std`.
-//! A loaded motion makes them with `crate::motion_outputs` (behind the `std` feature).
+//! A loaded motion makes them with `Motion::plan` (`crate::motion`, behind the `std` feature).
 //!
 //! # Examples
 //! ```
