@@ -25,6 +25,9 @@ free duration; the feet placement and the chair point are decision variables too
 - Each foot's own centre of pressure stays inside its sole (`Settings.foot_cop_margin`) and its
   torsion in a share of its cone (`Settings.torsion_share`); neither is in the paper, whose ZMP
   of all the contacts lets a foot pull (trajectories/README.md).
+- The dynamics, the contacts and the ZMP's wrench are SX functions of one knot's reduced values
+  (`_knot_function`), called at every knot of the (MX) NLP: CasADi builds their derivatives
+  once, not once a knot.
 - The trapezoidal rule is second order and cheap, and its knots are exactly what the MCAP file
   stores (feedforward linear between knots).
 """
@@ -74,6 +77,9 @@ MIRROR_GAMMA_SIT = np.zeros((15, 8))
 MIRROR_GAMMA_SIT[:12, :6] = MIRROR_GAMMA_STAND
 MIRROR_GAMMA_SIT[12, 6] = 1.0
 MIRROR_GAMMA_SIT[14, 7] = 1.0
+KNOT_FUNCTIONS: dict[tuple[str, float, str], cs.Function] = {}
+"""HybridProblem's knot functions by (URDF, user mass, name): both stages of a motion (and a
+library's problems of one user) share them and the derivatives CasADi builds from them."""
 
 
 @dataclass(frozen=True)
@@ -205,6 +211,70 @@ class HybridProblem:
             rows.append(self._jac("sitting_point", q)[:3, :])
         return cs.vertcat(*rows)
 
+    # -- functions of one knot's reduced values ------------------------------------------
+    def _knot_function(self, name, body, *sizes):
+        """`body` (column symbols of `sizes` rows -> a list of expressions) as one SX function,
+        called at every knot. CasADi derives the NLP's Jacobian and exact Hessian from this
+        small function's own (its reverse mode's Jacobian is the knot's Hessian block:
+        jac_penalty 0 asks for it) instead of from one expanded graph holding the dynamics once
+        a knot, whose derivatives took most of a solve to build (benches/README.md). Built once
+        a model and user (KNOT_FUNCTIONS)."""
+        key = (str(self.s.urdf), self.s.user_mass, name)
+        if key not in KNOT_FUNCTIONS:
+            args = [cs.SX.sym(f"r{i}", n) for i, n in enumerate(sizes)]
+            KNOT_FUNCTIONS[key] = cs.Function(name, args, body(*args), {"reverse_options": {"jac_penalty": 0}})
+        return KNOT_FUNCTIONS[key]
+
+    def _eom(self, sitting, user_force):
+        """eq. 1 at a knot of (q_r, v_r, a_r, u_l, Gamma_r[, zeta_r]): D a + h - B u - J^T Gamma
+        - J_ext^T zeta (zeta in world axes) on the sagittal rows, divided by the total weight;
+        the other rows (y, yaw, roll, right leg) hold by mirror symmetry."""
+
+        def body(qr, vr, ar, ul, gr, zr=None):
+            q, v, a = MIRROR_Q @ qr, MIRROR_Q @ vr, MIRROR_Q @ ar
+            bu = cs.vertcat(cs.DM.zeros(6), MIRROR_U @ (cs.DM(self._u_scale) * ul))
+            g = (MIRROR_GAMMA_SIT if sitting else MIRROR_GAMMA_STAND) @ (self.weight * gr)
+            residual = self.dyn.mass_matrix(q) @ a + self.dyn.bias(q, v) - bu - self._contact_jacobian(q, sitting).T @ g
+            if zr is not None:
+                residual -= self._jac("torso_top", q)[:3, :].T @ (MIRROR_ZETA @ (self.user_weight * zr))
+            return [residual[REDUCED] / self.weight]
+
+        name = f"eom_{'sitting' if sitting else 'standing'}{'' if user_force else '_without_zeta'}"
+        return self._knot_function(name, body, 9, 9, 9, 6, 8 if sitting else 6, *((2,) if user_force else ()))
+
+    def _contact(self, level, sitting):
+        """eq. 2 at a knot at `level` 0, 1 or 2 (position, velocity, acceleration) of (q_r[, v_r[,
+        a_r]]): the left sole's rows (at position level its centre and the rotation entries
+        that tilt or turn it) and, sitting, the chair point's x and z rows; the right sole and y
+        follow by symmetry."""
+
+        def body(qr, vr=None, ar=None):
+            q = MIRROR_Q @ qr
+            if level == 0:
+                r = self._frames["l_sole"][0](q)[:3, :3]
+                rows, chair = [self._pos("l_sole", q), cs.vertcat(r[2, 0], r[2, 1], r[1, 0])], self._pos("sitting_point", q)
+            elif level == 1:
+                v = MIRROR_Q @ vr
+                rows, chair = [self._jac("l_sole", q) @ v], self._jac("sitting_point", q)[:3, :] @ v
+            else:
+                v, a = MIRROR_Q @ vr, MIRROR_Q @ ar
+                rows, chair = [self._acc("l_sole", q, v, a)], self._acc("sitting_point", q, v, a)
+            return rows + ([cs.vertcat(chair[0], chair[2])] if sitting else [])
+
+        return self._knot_function(f"contact_{level}_{'sitting' if sitting else 'standing'}", body, *(9,) * (level + 1))
+
+    def _ground_wrench_function(self, sitting, user_force):
+        """`_ground_wrench`'s moment about y and vertical force of (q_r, Gamma_r[, zeta_r])."""
+
+        def body(qr, gr, zr=None):
+            g = (MIRROR_GAMMA_SIT if sitting else MIRROR_GAMMA_STAND) @ (self.weight * gr)
+            z = cs.DM.zeros(3) if zr is None else MIRROR_ZETA @ (self.user_weight * zr)
+            f_tot, n_tot = self._ground_wrench(MIRROR_Q @ qr, g, z, sitting)
+            return [n_tot[1], f_tot[2]]
+
+        name = f"ground_wrench_{'sitting' if sitting else 'standing'}{'' if user_force else '_without_zeta'}"
+        return self._knot_function(name, body, 9, 8 if sitting else 6, *((2,) if user_force else ()))
+
     # -- support polygons (symbolic boxes: x0, x1, y0, y1) -----------------------------
     def _polygons(self, foot_x, foot_width, chair_x):
         half_len, half_w = self.sole["length_m"] / 2, self.sole["width_m"] / 2
@@ -282,31 +352,26 @@ class HybridProblem:
                 o.subject_to(ul[:, 0] == previous["_reduced"][3][:, -1])
                 if ds.user_force:
                     o.subject_to(zr[:, 0] == previous["_reduced"][4][:, -1])
+            eom = self._eom(ds.sitting, ds.user_force)
             for k in range(n):
                 qk, vk, ak = q[:, k], v[:, k], a[:, k]
-                # eq. 1: D a + h = B u + J^T Gamma + J_ext^T zeta (zeta in world axes); the
-                # other rows (y, yaw, roll, right leg) hold by mirror symmetry.
-                j = self._contact_jacobian(qk, ds.sitting)
-                j_ext = self._jac("torso_top", qk)[:3, :]
-                bu = cs.vertcat(cs.DM.zeros(6), u[:, k])
-                residual = self.dyn.mass_matrix(qk) @ ak + self.dyn.bias(qk, vk) - bu - j.T @ g[:, k] - j_ext.T @ z[:, k]
-                o.subject_to(residual[REDUCED] / self.weight == 0)
+                zeta_k = [zr[:, k]] if ds.user_force else []
+                o.subject_to(eom(qr[:, k], vr[:, k], ar[:, k], ul[:, k], gr[:, k], *zeta_k) == 0)
                 # eq. 2 at acceleration level; the left sole and the chair's x and z stand for
                 # all contacts by symmetry. Not at the first knot, where v = a = 0 implies it
                 # (stating it again would violate LICQ); the last knot is at rest in the free
                 # coordinates only (_domain_constraints) and these rows give the rest.
                 at_rest_end = last_domain and k == n - 1
                 if not (first and k == 0) or bz is not None:
-                    o.subject_to(self._acc("l_sole", qk, vk, ak) == 0)
-                    if ds.sitting:
-                        acc_c = self._acc("sitting_point", qk, vk, ak)
-                        o.subject_to(cs.vertcat(acc_c[0], acc_c[2]) == 0)
+                    for rows in self._contact(2, ds.sitting).call([qr[:, k], vr[:, k], ar[:, k]]):
+                        o.subject_to(rows == 0)
                 if bz is not None:
                     self._bezier_knot(bz, d, k, n, junction=k == 0 and not first, feet_l=feet_l, chair=chair, sitting=ds.sitting)
                 elif first and k == 0:
-                    self._contact_position(qk, feet_l, chair, sitting=True)
+                    self._contact_position(qr[:, k], feet_l, chair, sitting=True)
                 zeta_zero = (first and k == 0) or (ds.user_force_zero_at_end and k == n - 1) or at_rest_end
-                self._path_constraints(ds, qk, vk, u[:, k], zr[:, k], g[:, k], z[:, k], polys, k, zeta_zero, at_rest_end)
+                self._path_constraints(ds, qk, vk, u[:, k], zr[:, k], g[:, k], k, zeta_zero, at_rest_end)
+                self._zmp_in(polys[ds.zmp_polygon], ds, qr[:, k], gr[:, k], *zeta_k)
                 if not (first and k == 0):  # a = 0 there
                     o.subject_to(o.bounded(PITCH_ACC_BAND[0], ak[PITCH], PITCH_ACC_BAND[1]))
                 if k < n - 1 and bz is None:
@@ -338,16 +403,16 @@ class HybridProblem:
         self.opti.set_value(self._user_force_max, 0.0 if zero else 1.0)
         self.opti.set_value(self._user_force_cap, self.user_weight / 2 if zero else (cap or 0.0))
 
-    def _contact_position(self, qk, feet_l, chair, sitting):
-        """eq. 2 at position level: the left sole flat at `feet_l` (and the chair point at
-        `chair`'s x, z); the right sole and y follow by symmetry."""
+    def _contact_position(self, qr, feet_l, chair, sitting):
+        """eq. 2 at position level at a knot of reduced coordinates `qr`: the left sole flat at
+        `feet_l` (and the chair point at `chair`'s x, z); the right sole and y follow by
+        symmetry."""
         o = self.opti
-        o.subject_to(self._pos("l_sole", qk) == feet_l)
-        r = self._frames["l_sole"][0](qk)[:3, :3]
-        o.subject_to(cs.vertcat(r[2, 0], r[2, 1], r[1, 0]) == 0)
+        rows = self._contact(0, sitting).call([qr])
+        o.subject_to(rows[0] == feet_l)
+        o.subject_to(rows[1] == 0)
         if sitting:
-            p = self._pos("sitting_point", qk)
-            o.subject_to(cs.vertcat(p[0], p[2]) == cs.vertcat(chair[0], chair[2]))
+            o.subject_to(rows[2] == cs.vertcat(chair[0], chair[2]))
 
     def _bezier_knot(self, bz, d, k, n, junction, feet_l, chair, sitting):
         """The Bezier stage at knot k: the outputs P q_r, their rate and acceleration equal the
@@ -363,12 +428,9 @@ class HybridProblem:
         second = c[:, 2:] - 2 * c[:, 1:-1] + c[:, :-2]
         o.subject_to(T**2 * (p @ ar[:, k]) == m * (m - 1) * second @ bernstein(m - 2, s)[:, 0])
         if not junction:
-            qk, vk = d["q"][:, k], d["v"][:, k]
-            self._contact_position(qk, feet_l, chair, sitting)
-            o.subject_to(self._jac("l_sole", qk) @ vk == 0)
-            if sitting:
-                vc = self._jac("sitting_point", qk)[:3, :] @ vk
-                o.subject_to(cs.vertcat(vc[0], vc[2]) == 0)
+            self._contact_position(qr[:, k], feet_l, chair, sitting)
+            for rows in self._contact(1, sitting).call([qr[:, k], vr[:, k]]):
+                o.subject_to(rows == 0)
 
     def _running_cost(self, u, z, g, v, a, leg_acc):
         """eq. 15, normalised (see Settings.weights)."""
@@ -387,7 +449,7 @@ class HybridProblem:
 
     def _domain_constraints(self, ds, d, first, last_domain, polys):
         o = self.opti
-        qr, vr, ar, _, _, gr = d["_reduced"]
+        qr, vr, ar, _, zr, gr = d["_reduced"]
         q, n = d["q"], ds.knots
         h = d["T"] / (n - 1)
         if ds.sitting:
@@ -400,7 +462,8 @@ class HybridProblem:
             o.subject_to(gr[6:8, n - 1] == 0)
         elif ds.guard == "zmp_in_feet_polygon":
             # Fig. 4b: the shift ends with the ZMP in the feet polygon; here in SP_feet_opt.
-            self._zmp_in(polys["sp_feet_opt"], q[:, n - 1], d["gamma"][:, n - 1], d["zeta"][:, n - 1], False)
+            zeta_end = [zr[:, n - 1]] if ds.user_force else []
+            self._zmp_in(polys["sp_feet_opt"], ds, qr[:, n - 1], gr[:, n - 1], *zeta_end)
         c = d.get("bezier_reduced")
         if first:  # Tables 11 and 12, initial
             if c is None:
@@ -439,7 +502,7 @@ class HybridProblem:
             com = self.dyn.com(q[:, n - 1])
             o.subject_to(o.bounded(x0, com[0], x1))  # CoM y is 0 by symmetry
 
-    def _path_constraints(self, ds, q, v, u, zr, g, z, polys, k, zeta_zero, at_rest_end):
+    def _path_constraints(self, ds, q, v, u, zr, g, k, zeta_zero, at_rest_end):
         o, s, lim = self.opti, self.s, self.limits["joints"]
         bezier_knots = ds.name in self.bezier
         sitting = ds.sitting
@@ -496,14 +559,14 @@ class HybridProblem:
             # eq. 8 (see Settings); at the first knot, at rest without user force, it and
             # Table 12's initial chair support fix the chair force (see _domain_constraints).
             o.subject_to(2 * fz >= s.feet_min_share * self.weight)
-        self._zmp_in(polys[ds.zmp_polygon], q, g, z, sitting)
 
-    def _zmp_in(self, box, q, g, z, sitting):
-        """ZMP (eq. 12-14) inside a box, as half-planes multiplied by the total Fz (its y is 0
-        by symmetry, so only the x half-planes are stated)."""
-        f_tot, n_tot = self._ground_wrench(q, g, z, sitting)
-        self.opti.subject_to(-n_tot[1] >= box[0] * f_tot[2])
-        self.opti.subject_to(-n_tot[1] <= box[1] * f_tot[2])
+    def _zmp_in(self, box, ds, qr, gr, *zr):
+        """ZMP (eq. 12-14) at a knot of domain `ds` (reduced values; zeta_r if it has a user
+        force) inside a box, as half-planes multiplied by the total Fz (its y is 0 by symmetry,
+        so only the x half-planes are stated)."""
+        n_y, f_z = self._ground_wrench_function(ds.sitting, ds.user_force).call([qr, gr, *zr])
+        self.opti.subject_to(-n_y >= box[0] * f_z)
+        self.opti.subject_to(-n_y <= box[1] * f_z)
 
     def _ground_wrench(self, q, g, z, sitting):
         """Total wrench reaching the ground (feet, chair, and the user's force passed to the
@@ -593,7 +656,7 @@ class HybridProblem:
             extra = {"warm_start_init_point": "yes", "mu_init": WARM_MU_INIT, "warm_start_bound_push": 1e-9, "warm_start_mult_bound_push": 1e-9}
         self.opti.solver(
             "ipopt",
-            {"print_time": False, "expand": True},
+            {"print_time": False},  # not expanded: that would inline the knot functions at every knot
             {
                 **extra,
                 "max_iter": max_iter,
