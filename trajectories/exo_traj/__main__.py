@@ -19,10 +19,18 @@ Exit status 0 on success, 1 when IPOPT fails or the input is invalid, 2 on a usa
 
 from __future__ import annotations
 
+import os
+
+# One BLAS thread, as the tests (tests/python/conftest.py) and scripts/bench-motions run, before
+# numpy loads: the committed motions were made so, the virtual-constraint design amplifies the
+# last bits a threaded BLAS moves, and on 2 cores the threaded design step took 24-62 s against
+# 10 s (benches/README.md, "The motion library"). An explicit setting is kept.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 import argparse
 import importlib.util
 import math
-import os
 import sys
 import time
 from pathlib import Path
