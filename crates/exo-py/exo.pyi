@@ -375,3 +375,10 @@ def robustness(
     the plots and the animations of the ``worst`` worst failed cases (re-run at full fidelity)
     there. Returns the robustness.json content. The GIL is released while it
     runs."""
+
+def export_image(motion: _PathLike, out: _PathLike, *, root: Optional[_PathLike] = None) -> Dict[str, int]:
+    """Write the firmware image of the motion file ``motion`` (and of its model, the URDF its
+    meta names under ``root``, default the shipped data, checked by hash) to ``out``, as
+    ``exo-sim export-image``: versioned, CRC-32 checksummed, read in place from flash by the
+    controller core. Returns ``bytes``, ``model_bytes``, ``motion_bytes``, ``domains`` and
+    ``knots``. FileNotFoundError for a missing file, exo.MotionError for a bad motion."""

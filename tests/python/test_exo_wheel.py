@@ -424,3 +424,20 @@ def test_the_rapier_plant_runs_from_python():
     assert exo.simulate(duration=0.1).summary["slip"] is None
     with pytest.raises(ValueError, match="ideal or rapier"):
         exo.simulate(duration=0.05, plant="mujoco")
+
+
+def test_export_image_writes_the_clis_image(tmp_path):
+    # exo.export_image is exo-sim export-image: the same bytes, the same sizes.
+    motion = ROOT / "trajectories" / "chair_to_stand.mcap"
+    sizes = exo.export_image(str(motion), str(tmp_path / "py.img"), root=str(ROOT))
+    binary = os.environ.get("EXO_SIM_BIN")
+    cmd = [binary] if binary else ["cargo", "run", "--quiet", "-p", "exo-sim", "--"]
+    out = tmp_path / "cli.img"
+    proc = subprocess.run([*cmd, "export-image", "--motion", str(motion), "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "py.img").read_bytes() == out.read_bytes()
+    assert sizes == json.loads(proc.stdout)
+    assert sizes["bytes"] == out.stat().st_size and sizes["domains"] == 2
+    assert (tmp_path / "py.img").read_bytes()[:8] == b"EXOIMAGE"
+    with pytest.raises(FileNotFoundError, match="no_such.mcap"):
+        exo.export_image(str(tmp_path / "no_such.mcap"), str(tmp_path / "x.img"))

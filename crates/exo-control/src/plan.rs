@@ -8,6 +8,7 @@
 pub mod domain;
 pub mod friction;
 pub mod guard;
+pub mod image;
 pub mod knot;
 pub mod polygon;
 

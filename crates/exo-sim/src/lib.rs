@@ -17,12 +17,14 @@
 //! - [`robustness`]: the robustness study of Sections VI-C, VII and VIII (`exo-sim robustness`);
 //! - [`envelope`]: success by chair height x user x motion on both plants (`exo-sim envelope`);
 //! - [`stability`]: Section VI-C's linearisation of the closed loop under SP;
-//! - [`model_summary`]: `exo-sim model`.
+//! - [`model_summary`]: `exo-sim model`;
+//! - [`image_export`]: a motion and its model as a firmware image (`exo-sim export-image`).
 #![warn(missing_docs)]
 
 pub mod closed_loop;
 pub mod envelope;
 pub mod error;
+pub mod image_export;
 pub mod initial;
 pub mod metrics;
 pub mod model_summary;

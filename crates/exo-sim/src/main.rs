@@ -36,6 +36,16 @@ enum Command {
     /// on the ideal and the rapier plant, controller fitted to the user: write envelope.json,
     /// ENVELOPE.md and heat maps.
     Envelope(EnvelopeArgs),
+    /// Write a motion and its model as the firmware image the controller core reads in place
+    /// from flash (versioned, CRC-32 checksummed; docs/firmware.md); print its sizes as JSON.
+    ExportImage {
+        /// The motion file (MCAP); its model is the URDF its meta names, checked by hash.
+        #[arg(long)]
+        motion: PathBuf,
+        /// The image file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(clap::Args)]
@@ -175,6 +185,13 @@ fn main() -> ExitCode {
         Command::Stand(args) => stand(*args),
         Command::Robustness(args) => robustness(args),
         Command::Envelope(args) => envelope(args),
+        Command::ExportImage { motion, out } => exo_sim::image_export::export(&repo_root(), &motion, &out)
+            .map_err(|e| e.to_string())
+            .and_then(|summary| serde_json::to_string(&summary).map_err(|e| e.to_string()))
+            .map(|json| {
+                println!("{json}");
+                true
+            }),
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,
