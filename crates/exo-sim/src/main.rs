@@ -37,7 +37,7 @@ enum Command {
     /// ENVELOPE.md and heat maps.
     Envelope(EnvelopeArgs),
     /// Write a motion and its model as the firmware image the controller core reads in place
-    /// from flash (versioned, CRC-32 checksummed; docs/firmware.md); print its sizes as JSON.
+    /// from flash (versioned, CRC-32 checksummed; README, "Firmware image"); print its sizes as JSON.
     ExportImage {
         /// The motion file (MCAP); its model is the URDF its meta names, checked by hash.
         #[arg(long)]
