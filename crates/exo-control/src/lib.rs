@@ -14,6 +14,8 @@
 //! - [`qp`] (pattern, data, status, errors, settings, the backend choice) on its one no_std
 //!   backend, [`embedded_qp`]: the dense QP solved by a dual active-set method in fixed-capacity
 //!   storage;
+//! - [`sensing`]: the raw sensor frame and the base-state estimate that makes it the
+//!   controller's input (encoders, IMU and the anchored feet);
 //! - [`image`]: the firmware image's checksummed section table, read in place from flash.
 //!
 //! What needs `std`, and why:
@@ -79,6 +81,7 @@ pub mod motion_bounds;
 pub mod qp;
 
 pub mod controller;
+pub mod sensing;
 
 // The motion library: its index (JSON) and the blend of neighbouring cells' motions.
 #[cfg(feature = "std")]
