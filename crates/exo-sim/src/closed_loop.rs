@@ -29,7 +29,7 @@ pub mod wiring;
 
 pub use actuation::Actuation;
 pub use record::{ControllerInput, Run, Sample};
-pub use sensing::SensorPath;
+pub use sensing::{Reading, SensorPath};
 pub use user::UserArms;
 
 use std::path::Path;
@@ -154,9 +154,8 @@ pub fn simulate(
             let urdf = plan::controller_urdf(root, &user);
             let model = load_model(&urdf)?;
             let p = plant.as_loop();
-            let mut first_read =
-                SensorPath::new(&plant_model, scenario.faults, p.feet_anchors(), p.dt()).map_err(build_err)?;
-            let frame = first_read.read(&plant_model, &p.output().map_err(plant_err)?)?;
+            let mut first_read = SensorPath::new(&model, scenario.faults, p.feet_anchors(), p.dt())?;
+            let frame = first_read.read(&p.output().map_err(plant_err)?).sensors;
             let estimate = exo_control::chair_estimate::chair_height(&model, &mut Data::new(&model), &frame.q)?;
             let (m, p) = plan::controller_motion(&lib, scenario, estimate, chair_height, seat_cells)?;
             (m, urdf, Some(p))
@@ -172,7 +171,7 @@ pub fn simulate(
     let p = plant.as_loop();
     let systems = Systems {
         ctrl,
-        sensing: SensorPath::new(&plant_model, scenario.faults, p.feet_anchors(), dt).map_err(build_err)?,
+        sensing: SensorPath::new(&controller_model, scenario.faults, p.feet_anchors(), dt)?,
         actuation: Actuation::of(scenario),
         user: UserArms::of(scenario),
         geometry: Geometry::new(&plant_model)?,

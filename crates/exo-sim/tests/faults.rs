@@ -39,7 +39,7 @@ fn path_of(plant: &IdealPlant, faults: Faults) -> SensorPath {
 /// The frame the path makes of the plant's output now.
 fn read(path: &mut SensorPath, plant: &mut IdealPlant) -> Sensors {
     let out = plant.output().expect("output");
-    path.read(&plant.model().clone(), &out).expect("read")
+    path.read(&out).sensors
 }
 
 #[test]

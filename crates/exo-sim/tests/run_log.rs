@@ -4,10 +4,15 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use exo_control::controller::Controller;
+use exo_control::sensing::{BaseEstimator, RawFrame};
 use exo_dynamics::urdf::Base;
 use exo_dynamics::{frame_placement, Data, FrameId, Model};
 use exo_sim::closed_loop::{simulate, Run, RunSettings};
-use exo_sim::outputs::run_log::{self, BASE_FRAME, METADATA_NAME, TF_EVERY, TRACKING_EVERY, WORLD_FRAME};
+use exo_sim::outputs::run_log::{
+    self, BASE_FRAME, METADATA_NAME, RAW_SENSORS_TOPIC, TF_EVERY, TRACKING_EVERY, WORLD_FRAME,
+};
+use exo_sim::scenario::faults::{Encoders, Faults, ImuFault};
 use exo_sim::scenario::Scenario;
 use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 use serde_json::Value;
@@ -75,6 +80,7 @@ fn channels_schemas_and_rates() {
         ("/robot_description", ("std_msgs/String", 1)),
         ("/pitch_acceleration", ("exo.run.PitchAcceleration", n)),
         ("/scene", ("foxglove.SceneUpdate", n.div_ceil(TF_EVERY))),
+        (RAW_SENSORS_TOPIC, ("exo.run.RawSensorFrame", n)),
     ]
     .into_iter()
     .collect();
@@ -104,6 +110,67 @@ fn channels_schemas_and_rates() {
     assert_eq!(first("/zmp")["z"].as_f64(), Some(0.0));
     assert_eq!(first("/domain")["phase"], "sitting");
     assert_eq!(first("/pitch_acceleration")["deg_s2"].as_f64(), Some(run.samples[0].qddot[4].to_degrees()));
+}
+
+/// A `/sensors/raw` message as (the `t` the controller was stepped at, the frame).
+fn raw_of(m: &Value) -> (f64, RawFrame) {
+    let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+    let arr = |key: &str| m[key].as_array().expect(key).iter().map(num).collect::<Vec<f64>>();
+    let mut f = RawFrame {
+        joints: arr("joints").try_into().expect("12 joints"),
+        joint_rates: arr("joint_rates").try_into().expect("12 rates"),
+        imu_angles: arr("imu_angles").try_into().expect("3 angles"),
+        imu_rates: arr("imu_rates").try_into().expect("3 rates"),
+        foot_forces: [[0.0; 4]; 2],
+        seat_force: m["seat_force"].as_f64(),
+        stamp: num(&m["stamp"]),
+    };
+    for (foot, read) in f.foot_forces.iter_mut().zip(m["foot_forces"].as_array().expect("feet")) {
+        let read: Vec<f64> = read.as_array().expect("corners").iter().map(num).collect();
+        *foot = read.try_into().expect("4 corners");
+    }
+    (num(&m["t"]), f)
+}
+
+/// `/sensors/raw` is what the controller read: with encoder and IMU faults (the base estimate
+/// runs on the raw frame), the trace read back, through a fresh estimator anchored where the
+/// plan puts the feet and a fresh controller, repeats the run's torques bit for bit. The motion
+/// is pinned, so the plant's feet are put down where the plan's first knot has them (the
+/// loop's estimator anchors them where the plant put them).
+#[test]
+fn the_raw_trace_replays_the_runs_controller() {
+    let faults = Faults {
+        encoders: Some(Encoders { counts: 1 << 17, filter_hz: Some(200.0) }),
+        imu: ImuFault { noise_deg: 0.05, gyro_noise_deg_s: 0.1, bias_deg: 0.2 },
+        ..Faults::default()
+    };
+    let motion_file = Some(root().join("trajectories/chair_to_stand.mcap"));
+    let scenario = Scenario { faults, duration: Some(0.3), motion_file, ..Default::default() };
+    let settings = RunSettings::default();
+    let run = simulate(&root(), &scenario, &settings, &mut |_| {}).expect("simulate");
+    let path = temp_dir("raw").join("run.mcap");
+    run_log::write(&run, &path, &root()).expect("write");
+    let trace: Vec<(f64, RawFrame)> = messages(&std::fs::read(&path).expect("read back"))
+        .iter()
+        .filter(|m| m.0 == RAW_SENSORS_TOPIC)
+        .map(|m| raw_of(&m.3))
+        .collect();
+    assert_eq!(trace.len(), run.samples.len());
+    let model = Model::from_urdf_file(root().join(&run.motion.meta.urdf.file), Base::Floating).expect("urdf");
+    let plan = run.motion.plan().expect("plan");
+    let mut est = BaseEstimator::from_plan(&model, &plan).expect("estimator");
+    let mut ctrl = Controller::new(&model, &plan, &settings.controller).expect("controller");
+    for (k, ((t, raw), s)) in trace.iter().zip(&run.samples).enumerate() {
+        assert_eq!((*t, raw), (s.input.t, &s.input.raw), "tick {k}: the trace is the frame read");
+        assert_ne!(raw.joints[..], s.q[6..], "tick {k}: the encoders are quantised");
+        let sensors = est.sensors(&model, raw);
+        assert_eq!(sensors, s.input.sensors, "tick {k}: the estimate is the loop's");
+        let u = match ctrl.step(&sensors, *t) {
+            Ok(c) => c.u,
+            Err(_) => ctrl.command().u,
+        };
+        assert_eq!(u, s.u, "tick {k}");
+    }
 }
 
 #[test]

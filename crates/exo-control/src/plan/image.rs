@@ -274,7 +274,7 @@ impl Reader<'_> {
             k.qdot.copy_from_slice(&v[1 + EXO_NQ..1 + 2 * EXO_NQ]);
             k.u.copy_from_slice(&v[1 + 2 * EXO_NQ..1 + 2 * EXO_NQ + EXO_NU]);
             k.zeta_torso.copy_from_slice(&v[1 + 2 * EXO_NQ + EXO_NU..]);
-            if knots.last().is_some_and(|last| !(k.t > last.t)) {
+            if knots.last().is_some_and(|last| k.t <= last.t) {
                 return Err(self.bad("knot times (not increasing)"));
             }
             knots.push(k);

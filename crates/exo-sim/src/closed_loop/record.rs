@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use exo_control::controller::{Fallback, Phase, Sensors};
 use exo_control::qp::QpStatus;
+use exo_control::sensing::RawFrame;
 use exo_control::Motion;
 
 use crate::plan::LibraryPlan;
@@ -71,6 +72,8 @@ pub struct ControllerInput {
     pub t: f64,
     /// The frame it read.
     pub sensors: Sensors,
+    /// The raw sensor frame `sensors` was formed from (with latency, the same tick's).
+    pub raw: RawFrame,
 }
 
 /// A finished run.

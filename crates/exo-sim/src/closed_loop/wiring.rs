@@ -17,7 +17,7 @@ use exo_dynamics::Model;
 use super::actuation::Actuation;
 use super::geometry::Geometry;
 use super::record::{ControllerInput, Sample};
-use super::sensing::SensorPath;
+use super::sensing::{Reading, SensorPath};
 use super::user::UserArms;
 use crate::error::SimError;
 use crate::plants::{Inputs, LoopPlant, Slip, Violations};
@@ -116,7 +116,7 @@ impl<P: LoopPlant> Loop<'_, P> {
         let plant_err = |source| SimError::Plant { kind, source };
         let out = self.plant.output().map_err(plant_err)?;
         let t = out.t;
-        let sensors = sensing.read(self.plant_model, &out)?;
+        let Reading { raw, sensors } = sensing.read(&out);
         // An error (the safe command) or a degradation the controller reports.
         let fault = match ctrl.step(&sensors, t) {
             Ok(c) => c.fault,
@@ -157,7 +157,7 @@ impl<P: LoopPlant> Loop<'_, P> {
             iterations: cmd.iterations,
             fallback: cmd.fallback,
             fault: fault.is_some(),
-            input: ControllerInput { t, sensors },
+            input: ControllerInput { t, sensors, raw },
         };
         geometry.fill(self.plant_model, &mut sample)?;
         self.samples.push(sample);

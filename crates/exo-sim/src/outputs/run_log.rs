@@ -13,6 +13,11 @@
 //! - `/pitch_acceleration` (every sample): the torso pitch acceleration, deg/s^2;
 //! - `/tracking_error` (every [`TRACKING_EVERY`] samples): the stage's outputs y;
 //! - `/domain`: one message at each change of stage or motion domain;
+//! - `/sensors/raw` (every sample): what the controller read that tick, the raw sensor frame
+//!   ([`exo_control::sensing::RawFrame`]) and the `t` it was stepped at: the trace that
+//!   replays the run's controller (the processor-in-the-loop run, `scripts/pil`). Numbers are
+//!   printed to round-trip exactly; a force that was not a number (a dropped-out sensor) is
+//!   `null`;
 //! - `/robot_description` (`std_msgs/String`-like `{data}`, once, at the first sample): the
 //!   plant's URDF text, for Foxglove's URDF layer (source: topic);
 //! - `/scene` (`foxglove.SceneUpdate`, every [`TF_EVERY`] samples, [`scene`]): the chair, the
@@ -41,6 +46,8 @@ pub mod scene;
 
 /// The topic of the plant's URDF text.
 pub const ROBOT_DESCRIPTION_TOPIC: &str = "/robot_description";
+/// The topic of the raw sensor frames the controller read.
+pub const RAW_SENSORS_TOPIC: &str = "/sensors/raw";
 /// The topic of the `foxglove.SceneUpdate` messages.
 pub const SCENE_TOPIC: &str = "/scene";
 
@@ -80,7 +87,10 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
             ("parent_frame_id", string.clone()),
             ("child_frame_id", string.clone()),
             ("translation", xyz.clone()),
-            ("rotation", object(&[("x", number.clone()), ("y", number.clone()), ("z", number.clone()), ("w", number)])),
+            (
+                "rotation",
+                object(&[("x", number.clone()), ("y", number.clone()), ("z", number.clone()), ("w", number.clone())]),
+            ),
         ]),
     )?;
     let joints = log.channel(
@@ -120,11 +130,29 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
             ("fault", json!({"type": "boolean"})),
         ]),
     )?;
-    let tracking = log.channel("/tracking_error", "exo.run.TrackingError", object(&[("ny", int), ("y", numbers)]))?;
+    let tracking =
+        log.channel("/tracking_error", "exo.run.TrackingError", object(&[("ny", int), ("y", numbers.clone())]))?;
     let pitch = log.channel(
         "/pitch_acceleration",
         "exo.run.PitchAcceleration",
         object(&[("deg_s2", json!({"type": "number"}))]),
+    )?;
+    let raw = log.channel(
+        RAW_SENSORS_TOPIC,
+        "exo.run.RawSensorFrame",
+        object(&[
+            ("t", number.clone()),
+            ("stamp", number.clone()),
+            ("joints", numbers.clone()),
+            ("joint_rates", numbers.clone()),
+            ("imu_angles", numbers.clone()),
+            ("imu_rates", numbers.clone()),
+            (
+                "foot_forces",
+                json!({"type": "array", "items": {"type": "array", "items": {"type": ["number", "null"]}}}),
+            ),
+            ("seat_force", json!({"type": ["number", "null"]})),
+        ]),
     )?;
     let description =
         log.channel(ROBOT_DESCRIPTION_TOPIC, "std_msgs/String", object(&[("data", json!({"type": "string"}))]))?;
@@ -177,6 +205,7 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
         });
         log.put(qp, s.t, &msg)?;
         log.put(pitch, s.t, &json!({"deg_s2": s.qddot[4].to_degrees()}))?;
+        log.put(raw, s.t, &raw_frame(s))?;
         if k % TRACKING_EVERY == 0 {
             log.put(tracking, s.t, &json!({"ny": s.ny, "y": s.y[..s.ny.min(s.y.len())]}))?;
         }
@@ -211,6 +240,21 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
     log.writer.write_metadata(&Metadata { name: METADATA_NAME.into(), metadata }).map_err(mcap_err)?;
     log.writer.finish().map_err(mcap_err)?;
     log.writer.into_inner().flush().map_err(|source| WriteError::Io { path: path.to_path_buf(), source })
+}
+
+/// The `/sensors/raw` message of a sample.
+fn raw_frame(s: &Sample) -> Value {
+    let (t, r) = (s.input.t, &s.input.raw);
+    json!({
+        "t": t,
+        "stamp": r.stamp,
+        "joints": r.joints,
+        "joint_rates": r.joint_rates,
+        "imu_angles": r.imu_angles,
+        "imu_rates": r.imu_rates,
+        "foot_forces": r.foot_forces,
+        "seat_force": r.seat_force,
+    })
 }
 
 fn mcap_err(e: mcap::McapError) -> WriteError {
