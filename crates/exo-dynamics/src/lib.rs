@@ -16,6 +16,15 @@
 //! The core is `#![no_std]` (with `alloc` for building models); URDF loading is the `urdf`
 //! feature.
 //!
+//! # Allocation
+//! A [`Model`] and a [`Data`] are sized to their tree when built and allocate nothing after.
+//! They are heap vectors, not fixed-capacity arrays: what a firmware's one-time init arena must
+//! hold for them, measured on the exo's 18-coordinate model (19 bodies, 40 frames) decoded from
+//! its firmware image ([`model_image::decode`]; tests/alloc_free.rs): the `Model` keeps 19 324
+//! bytes (the bodies' joints, placements, inertias, limits and names, the frames and their
+//! names), each `Data` 20 504 bytes (the per-body poses, velocities, accelerations, forces and
+//! articulated inertias, and the 18 x 18 mass matrix).
+//!
 //! # Examples
 //! ```
 //! use exo_dynamics::{crba, Data, Joint, JointKind, JointLimits, ModelBuilder, Inertia, Se3};

@@ -1,5 +1,7 @@
 //! After `Model` and `Data` are built, no public algorithm allocates, on its success path or
-//! on its error paths (wrong lengths, unknown frame, singular inertia).
+//! on its error paths (wrong lengths, unknown frame, singular inertia); and what building the
+//! exo's `Model` (from its firmware image) and a `Data` holds: the one-time arena firmware
+//! gives them.
 //!
 //! A counting global allocator wraps `System`; the count is per thread (a `const`
 //! thread-local `Cell`, which needs no allocation or destructor), so the test harness and
@@ -23,29 +25,40 @@ struct Counting;
 
 thread_local! {
     static ALLOCS: Cell<usize> = const { Cell::new(0) };
+    /// Bytes live (allocated and not freed) on this thread.
+    static LIVE: Cell<isize> = const { Cell::new(0) };
 }
 
-fn bump() {
+fn bump(grow: isize) {
     // `try_with`: never panic inside the allocator, even during thread teardown.
     let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+    let _ = LIVE.try_with(|c| c.set(c.get() + grow));
 }
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        bump();
+        bump(layout.size() as isize);
         unsafe { System.alloc(layout) }
     }
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        bump();
+        bump(layout.size() as isize);
         unsafe { System.alloc_zeroed(layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        bump();
+        bump(new_size as isize - layout.size() as isize);
         unsafe { System.realloc(ptr, layout, new_size) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        let _ = LIVE.try_with(|c| c.set(c.get() - layout.size() as isize));
         unsafe { System.dealloc(ptr, layout) }
     }
+}
+
+/// `f`'s result and the bytes it leaves live on this thread (its result's included).
+fn kept<R>(f: impl FnOnce() -> R) -> (R, isize) {
+    let before = LIVE.with(Cell::get);
+    let r = f();
+    (r, LIVE.with(Cell::get) - before)
 }
 
 #[global_allocator]
@@ -64,6 +77,28 @@ fn the_counter_sees_allocations() {
     assert_eq!(allocations(|| vec![1.0_f64; 16]), 1);
     assert_eq!(allocations(|| Box::new(3_u64)), 1);
     assert_eq!(allocations(|| black_box(2.0_f64).sqrt()), 0);
+}
+
+/// What the exo's model and one workspace keep on the heap: the arena a firmware's init gives
+/// exo-dynamics (lib.rs, "Allocation"). Decoding from the firmware image is the firmware's
+/// path; the bound fails a change that grows them.
+#[test]
+fn the_exo_models_one_time_arena() {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/urdf/exo_nominal.urdf");
+    let model = exo_dynamics::Model::from_urdf_file(urdf, exo_dynamics::urdf::Base::Floating).expect("model");
+    let image = exo_dynamics::model_image::encode(&model);
+    let ((decoded, used), model_bytes) = kept(|| exo_dynamics::model_image::decode(&image).expect("decode"));
+    assert_eq!(used, image.len());
+    let (data, data_bytes) = kept(|| Data::new(&decoded));
+    println!(
+        "exo model: {} joints, {} frames; image {} bytes; Model keeps {model_bytes} bytes, Data {data_bytes}",
+        decoded.njoints(),
+        decoded.frames().len(),
+        image.len()
+    );
+    black_box(data);
+    assert!(model_bytes > 0 && model_bytes < 21_000, "Model: {model_bytes} bytes");
+    assert!(data_bytes > 0 && data_bytes < 22_000, "Data: {data_bytes} bytes");
 }
 
 #[test]
