@@ -21,6 +21,7 @@
 //! - [`image_export`]: a motion and its model as a firmware image (`exo-sim export-image`).
 #![warn(missing_docs)]
 
+pub mod campaign;
 pub mod closed_loop;
 pub mod envelope;
 pub mod error;

@@ -1,0 +1,14 @@
+//! The Monte-Carlo campaign (issue 20): runs drawn from a config of factors over the users
+//! and rooms the device is designed for, and how often it stands the person up.
+//!
+//! - [`config`]: the TOML config (one table a factor, its distribution) and its errors;
+//! - [`case`]: one run's values, drawn from the config by the run's own seed;
+//! - [`wilson`]: the success rate's confidence interval.
+
+pub mod case;
+pub mod config;
+pub mod wilson;
+
+pub use case::{run_seed, Case, DrawError};
+pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
+pub use wilson::{wilson, Z95};
