@@ -3,12 +3,15 @@
 //!
 //! - [`config`]: the TOML config (one table a factor, its distribution) and its errors;
 //! - [`case`]: one run's values, drawn from the config by the run's own seed;
+//! - [`journal`]: the crash-safe journal of finished runs, which a campaign resumes from;
 //! - [`wilson`]: the success rate's confidence interval.
 
 pub mod case;
 pub mod config;
+pub mod journal;
 pub mod wilson;
 
 pub use case::{run_seed, Case, DrawError};
 pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
+pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
 pub use wilson::{wilson, Z95};

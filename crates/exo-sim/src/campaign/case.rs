@@ -12,7 +12,8 @@ use super::config::{Config, Dist, Draw, Key, Value};
 const MAX_REDRAWS: usize = 100_000;
 
 /// The values of one run (absent factors at the nominal scenario's).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Case {
     /// The run's index in the campaign.
     pub index: u64,
