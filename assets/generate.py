@@ -6,6 +6,7 @@ Writes one URDF per user of Table 1 (Mungai & Grizzle 2021) and a sidecar
 limits (Table 8) and the sole geometry.
 
     python3 assets/generate.py [--out DIR] [--summary]
+    python3 assets/generate.py --user MASS HEIGHT   # one sampled user's URDF on stdout
 
 DIR defaults to ``urdf/`` next to this script. The output is byte-identical
 on every run of one machine (no timestamps, no absolute paths, fixed float
@@ -15,11 +16,13 @@ DIR only within NUMBER_RTOL is kept as it is, and the script says so, so that a
 regeneration never forces a commit (nor a new URDF hash in the motion files).
 Python standard library only.
 
-Every number below is either from the paper (Table 1, 7, 8, Section II-A),
-from de Leva (1996) "Adjustments to Zatsiorsky-Seluyanov's segment inertia
-parameters" (male column), from the Drillis & Contini (1966) segment-length
-ratios, or an assumption; ``assets/README.md`` lists each one with its source
-and, for assumptions, the reason.
+Every number of the models is in ``model_parameters.json`` next to this script,
+the one source of truth that ``crates/exo-model`` (the Rust generator) reads too:
+from the paper (Table 1, 7, 8, Section II-A), from de Leva (1996) "Adjustments
+to Zatsiorsky-Seluyanov's segment inertia parameters" (male column), from the
+Drillis & Contini (1966) segment-length ratios, or an assumption;
+``assets/README.md`` lists each one with its source and, for assumptions, the
+reason.
 """
 
 from __future__ import annotations
@@ -33,84 +36,62 @@ import sys
 
 GENERATOR = "assets/generate.py"
 FORMAT_VERSION = 1
+PARAMETERS_FILE = pathlib.Path(__file__).resolve().parent / "model_parameters.json"
+PARAMETERS_FORMAT_VERSION = 1
 
-# --------------------------------------------------------------------------
+
+def load_parameters(path=PARAMETERS_FILE):
+    """The model parameters, every JSON integer read as a float (a mass of 20 is 20.0)."""
+    params = json.loads(pathlib.Path(path).read_text(encoding="utf-8"), parse_int=float)
+    if params.get("format_version") != PARAMETERS_FORMAT_VERSION:
+        raise ValueError(f"{path}: format_version {params.get('format_version')!r}, "
+                         f"expected {PARAMETERS_FORMAT_VERSION}")
+    return params
+
+
+P = load_parameters()
+
 # Users of Table 1: (file stem, table name, mass kg, height m)
-# --------------------------------------------------------------------------
-USERS = (
-    ("exo_user1", "User 1", 54.0, 1.62),
-    ("exo_user2", "User 2", 68.0, 1.80),
-    ("exo_nominal", "Nominal", 73.0, 1.73),
-    ("exo_user3", "User 3", 90.0, 1.80),
-)
+USERS = tuple((u["stem"], u["title"], u["mass_kg"], u["height_m"]) for u in P["users"]["table"])
+SAMPLED_USER = (P["users"]["sampled"]["stem"], P["users"]["sampled"]["title"])
 
-# --------------------------------------------------------------------------
 # Joints of one leg, in chain order from the pelvis down.
 # (suffix, Table 7 lower deg, Table 7 upper deg, Table 8 max N m, Table 8 nominal N m)
-# Table 8 prints "N"; read N m (DESIGN.md).
-# --------------------------------------------------------------------------
-LEG_JOINTS = (
-    ("hip_frontal", -4.1, 11.1, 350.0, 198.0),
-    ("hip_transverse", -4.1, 14.1, 180.0, 124.0),
-    ("hip_sagittal", -109.1, 9.1, 219.0, 124.0),
-    ("knee", 5.9, 104.1, 219.0, 124.0),
-    ("ankle_sagittal", -10.3, 3.3, 192.0, 184.0),
-    ("ankle_henke", -12.3, 12.3, 90.0, 82.0),
-)
+LEG_JOINTS = tuple((j["name"], j["opt_lower_deg"], j["opt_upper_deg"], j["torque_max_nm"],
+                    j["torque_nominal_nm"]) for j in P["joints"]["leg"])
 # Child link of each joint, same order.
-LEG_LINKS = ("hip_frontal_link", "hip_transverse_link", "thigh", "shank",
-             "ankle_link", "foot")
+LEG_LINKS = tuple(j["child_link"] for j in P["joints"]["leg"])
+HARDWARE_MARGIN_DEG = P["joints"]["hardware_margin_deg"]
+VELOCITY_LIMIT = P["joints"]["velocity_limit_rad_s"]
 
-# Assumption: hardware bounds are not public; take Table 7 widened by this
-# margin on each side, and wide enough that the reference stance q = 0 is
-# inside with the same margin (only the knee, Table 7 lower 5.9 deg, is
-# affected: its hardware lower bound becomes -5 deg).
-HARDWARE_MARGIN_DEG = 5.0
-# Assumption: joint velocity limit (Table 10 knee rate bound is 240 deg/s = 4.2 rad/s).
-VELOCITY_LIMIT = 6.0
-
-HENKE_DEG = 38.0  # Section II-A
-
-# --------------------------------------------------------------------------
-# Geometry (metres). Ratios of stature H: Drillis & Contini (1966).
-# --------------------------------------------------------------------------
-HIP_HALF_WIDTH = 0.17        # assumption (Table 10 feet distance 0.32-0.5 m)
-THIGH_RATIO = 0.245          # hip -> knee
-SHANK_RATIO = 0.246          # knee -> ankle
-ANKLE_RATIO = 0.039          # ankle joint above the user's sole
-SOLE_THICKNESS = 0.03        # assumption: exo sole under the user's shoe
-SHOULDER_HEIGHT_RATIO = 0.818  # shoulder (acromion) height above the floor
-SHOULDER_WIDTH_RATIO = 0.259   # bi-acromial breadth
-SOLE_LENGTH = 0.26           # assumption
-SOLE_WIDTH = 0.13            # assumption
+_G = P["geometry"]
+HIP_HALF_WIDTH = _G["hip_half_width_m"]
+THIGH_RATIO = _G["thigh_ratio"]              # hip -> knee
+SHANK_RATIO = _G["shank_ratio"]              # knee -> ankle
+ANKLE_RATIO = _G["ankle_ratio"]              # ankle joint above the user's sole
+SOLE_THICKNESS = _G["sole_thickness_m"]      # exo sole under the user's shoe
+SHOULDER_HEIGHT_RATIO = _G["shoulder_height_ratio"]  # shoulder (acromion) height above the floor
+SHOULDER_WIDTH_RATIO = _G["shoulder_width_ratio"]    # bi-acromial breadth
+USER_HEEL_BEHIND_ANKLE = _G["user_heel_behind_ankle"]  # foot lengths
+USER_FOOT_COM_DROP = _G["user_foot_com_drop"]          # of the ankle height
+SOLE_LENGTH = P["sole"]["length_m"]
+SOLE_WIDTH = P["sole"]["width_m"]
 # The sole centre's place ahead of the ankle is derived, not chosen: under the nominal user's
 # standing CoM (centred_sole_ahead; assets/README.md, "The feet").
-SITTING_POINT = (-0.05, 0.0, -0.12)  # assumption, torso frame
-IMU_POINT = (-0.18, 0.0, 0.20)       # assumption, torso frame (back-frame centre)
-USER_HEEL_BEHIND_ANKLE = 0.20  # assumption: heel 0.2 foot lengths behind the ankle
-USER_FOOT_COM_DROP = 0.60      # assumption: foot CoM 0.6 of ankle height below the ankle
+SITTING_POINT = tuple(P["frames"]["sitting_point_m"])  # torso frame
+IMU_POINT = tuple(P["frames"]["imu_m"])                # torso frame (back-frame centre)
 
-# --------------------------------------------------------------------------
-# de Leva (1996), Table 4, male. Reference subject 1.741 m, 73.0 kg.
+# de Leva (1996), Table 4, male:
 # (mass fraction, length m, CoM fraction from the origin endpoint,
 #  r_sagittal, r_transverse, r_longitudinal as fractions of the length)
-# --------------------------------------------------------------------------
-DELEVA_STATURE = 1.741
-DELEVA = {
-    "head": (0.0694, 0.2033, 0.5976, 0.362, 0.376, 0.312),     # VERT - MIDG
-    "trunk": (0.4346, 0.5319, 0.4486, 0.372, 0.347, 0.191),    # SUPR - MIDH
-    "upper_arm": (0.0271, 0.2817, 0.5772, 0.285, 0.269, 0.158),  # SJC - EJC
-    "forearm": (0.0162, 0.2689, 0.4574, 0.276, 0.265, 0.121),  # EJC - WJC
-    "hand": (0.0061, 0.0862, 0.7900, 0.628, 0.513, 0.401),     # WJC - MET3
-    "thigh": (0.1416, 0.4222, 0.4095, 0.329, 0.329, 0.149),    # HJC - KJC
-    "shank": (0.0433, 0.4403, 0.4395, 0.251, 0.246, 0.102),    # KJC - AJC
-    "foot": (0.0137, 0.2581, 0.4415, 0.257, 0.245, 0.124),     # HEEL - TTIP
-}
+DELEVA_STATURE = P["de_leva"]["stature_m"]
+DELEVA = {name: (s["mass_fraction"], s["length_m"], s["com_fraction"], s["r_sagittal"],
+                 s["r_transverse"], s["r_longitudinal"])
+          for name, s in P["de_leva"]["segments"].items()}
 
-# --------------------------------------------------------------------------
-# Exoskeleton masses (kg), the same for every user; 30 + 2 * 22.2 = 74.4.
-# --------------------------------------------------------------------------
-EXO_MASS = 74.4
+# Exoskeleton masses (kg), the same for every user.
+EXO = P["exo"]
+EXO_MASS = EXO["mass_kg"]
 
 HALF_PI = math.pi / 2.0
 CYL_Y = (HALF_PI, 0.0, 0.0)   # rpy turning a URDF cylinder (local z) onto y
@@ -296,52 +277,81 @@ def geometry(height):
     )
 
 
+def _box(spec, centre):
+    return solid_box(spec["mass_kg"], tuple(spec["box_m"]), centre, spec["material"])
+
+
+def _cylinder(spec, centre):
+    return solid_cyl(spec["mass_kg"], spec["radius_m"], spec["length_m"], spec["axis"], centre,
+                     spec["material"])
+
+
+def _mirrored(centre, side):
+    """A centre given for the left leg, on the leg `side` (+1 left, -1 right)."""
+    return (centre[0], side * centre[1], centre[2])
+
+
 def exo_links(height, side, sole):
     """Solids of the exo links of one leg (side = +1 left, -1 right)."""
     g = geometry(height)
     lt, ls, ha = g["thigh"], g["shank"], g["ankle"]
+
+    def beam(spec, length):
+        """A box along the link's axis, from its joint down to the next joint."""
+        dx, dy = spec["section_m"]
+        return solid_box(spec["mass_kg"], (dx, dy, length), (0.0, 0.0, -0.5 * length),
+                         spec["material"])
+
+    def motor(spec, length):
+        """A cylinder on the link's axis, `down_fraction` of the link's length below its joint."""
+        return _cylinder(spec, (0.0, 0.0, -spec["down_fraction"] * length))
+
+    bracket, hip_motor = EXO["hip_frontal_link"]["bracket"], EXO["hip_transverse_link"]["motor"]
+    cross = EXO["ankle_link"]["cross"]
+    plate, upright = EXO["foot"]["sole_plate"], EXO["foot"]["upright"]
+    ux, uy = upright["section_m"]
     return {
         # bracket + transverse-hip motor, above the hip on the transverse axis
-        "hip_frontal_link": [solid_box(2.5, (0.10, 0.08, 0.14), (-0.03, 0.0, 0.07))],
+        "hip_frontal_link": [_box(bracket, _mirrored(bracket["centre_m"], side))],
         # bracket + sagittal-hip motor, outboard of the hip on the sagittal axis
-        "hip_transverse_link": [solid_cyl(3.5, 0.06, 0.10, "y", (0.0, side * 0.05, 0.0))],
+        "hip_transverse_link": [_cylinder(hip_motor, _mirrored(hip_motor["centre_m"], side))],
         # adjustable thigh beam + knee actuator in the lower thigh
-        "thigh": [solid_box(3.0, (0.06, 0.06, lt), (0.0, 0.0, -0.5 * lt)),
-                  solid_cyl(3.5, 0.06, 0.10, "y", (0.0, 0.0, -0.6 * lt))],
+        "thigh": [beam(EXO["thigh"]["beam"], lt), motor(EXO["thigh"]["motor"], lt)],
         # adjustable shank beam + both ankle actuators high on the shank
-        "shank": [solid_box(2.5, (0.06, 0.06, ls), (0.0, 0.0, -0.5 * ls)),
-                  solid_cyl(3.5, 0.05, 0.18, "z", (0.0, 0.0, -0.35 * ls))],
+        "shank": [beam(EXO["shank"]["beam"], ls), motor(EXO["shank"]["motor"], ls)],
         # small cross between the sagittal and Henke axes
-        "ankle_link": [solid_box(1.2, (0.08, 0.10, 0.06), (0.0, 0.0, 0.0))],
+        "ankle_link": [_box(cross, _mirrored(cross["centre_m"], side))],
         # sole plate with the force sensors + ankle upright
-        "foot": [solid_box(2.0, (sole[0], sole[1], SOLE_THICKNESS),
-                           (sole[2], 0.0, -ha + 0.5 * SOLE_THICKNESS), "exo_sole"),
-                 solid_box(0.5, (0.05, 0.10, ha - SOLE_THICKNESS),
-                           (0.0, 0.0, -0.5 * (ha - SOLE_THICKNESS)))],
+        "foot": [solid_box(plate["mass_kg"], (sole[0], sole[1], SOLE_THICKNESS),
+                           (sole[2], 0.0, -ha + 0.5 * SOLE_THICKNESS), plate["material"]),
+                 solid_box(upright["mass_kg"], (ux, uy, ha - SOLE_THICKNESS),
+                           (0.0, 0.0, -0.5 * (ha - SOLE_THICKNESS)), upright["material"])],
     }
 
 
 def torso_solids():
-    return [
-        # back frame, battery, electronics (behind the user's back)
-        solid_box(20.0, (0.12, 0.36, 0.50), (-0.18, 0.0, 0.20)),
-        # pelvis frame + both frontal-hip motors
-        solid_box(10.0, (0.16, 0.46, 0.12), (-0.04, 0.0, 0.0)),
-    ]
+    """Back frame, battery, electronics (behind the user's back); pelvis frame + both
+    frontal-hip motors."""
+    return [_box(EXO["torso"][s], tuple(EXO["torso"][s]["centre_m"]))
+            for s in ("back_unit", "pelvis_frame")]
 
 
 def leg_axes(side):
     """Joint axes of one leg; the right leg is the left mirrored through y = 0
     (a mirror turns an axis a into -M a: x and z flip, y stays)."""
-    c = math.cos(math.radians(HENKE_DEG))
-    s = math.sin(math.radians(HENKE_DEG))
-    n = math.hypot(c, s)
-    henke = (c / n, 0.0, s / n)
-    if side > 0:
-        return [(1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0),
-                (0.0, 1.0, 0.0), henke]
-    return [(-1.0, 0.0, 0.0), (0.0, 0.0, -1.0), (0.0, 1.0, 0.0), (0.0, 1.0, 0.0),
-            (0.0, 1.0, 0.0), (-henke[0], 0.0, -henke[2])]
+    axes = []
+    for joint in P["joints"]["leg"]:
+        spec = joint["axis_left"]
+        if "xyz" in spec:
+            axis = tuple(spec["xyz"])
+        else:
+            # in the foot's sagittal plane, the angle above its x axis, rising forward
+            c = math.cos(math.radians(spec["sagittal_plane_deg"]))
+            s = math.sin(math.radians(spec["sagittal_plane_deg"]))
+            n = math.hypot(c, s)
+            axis = (c / n, 0.0, s / n)
+        axes.append(axis if side > 0 else (-axis[0], axis[1], -axis[2]))
+    return axes
 
 
 def hardware_bounds(lo_deg, hi_deg):
@@ -445,8 +455,7 @@ def build(stem, mass, height, sole):
 # ==========================================================================
 # output
 # ==========================================================================
-MATERIALS = (("exo_frame", "0.35 0.37 0.40 1"), ("exo_motor", "0.85 0.45 0.10 1"),
-             ("exo_sole", "0.15 0.15 0.15 1"))
+MATERIALS = tuple((m["name"], m["rgba"]) for m in P["materials"])
 
 
 def write_urdf(model, title):
@@ -576,15 +585,22 @@ def centred_sole_ahead(length, width):
     standing CoM (q = 0: legs vertical, the ankles below the hips), to the millimetre. The
     sole plate's own mass moves with it, so the offset is iterated to its fixed point (each
     step shrinks the change by the plate's share of the mass, 4 kg / 147.4 kg)."""
-    stem, _, mass, height = next(u for u in USERS if u[0] == "exo_nominal")
+    rule = P["sole"]
+    stem, _, mass, height = next(u for u in USERS if u[0] == rule["centre_under_user"])
     ahead = 0.0
-    for _ in range(6):
+    for _ in range(int(rule["centre_iterations"])):
         _, com, _ = standing_summary(build(stem, mass, height, (length, width, ahead)))
         ahead = com[0]
-    return round(ahead, 3)
+    return round(ahead, int(rule["centre_decimals"]))
 
 
 SOLE = (SOLE_LENGTH, SOLE_WIDTH, centred_sole_ahead(SOLE_LENGTH, SOLE_WIDTH))
+
+
+def urdf_text(stem, title, mass, height, sole=None):
+    """The URDF of one user (its model named `stem`, its header naming `title`)."""
+    model = build(stem, mass, height, sole or SOLE)
+    return write_urdf(model, f"Atalante-class exo + {title} ({mass:g} kg, {height:g} m)")
 
 
 def generate(out_dir, sole=None):
@@ -598,10 +614,8 @@ def generate(out_dir, sole=None):
     files = []
     summary = []
     for stem, title, mass, height in USERS:
-        model = build(stem, mass, height, sole)
-        text = write_urdf(model, f"Atalante-class exo + {title} ({mass:g} kg, {height:g} m)")
-        files.append((out_dir / f"{stem}.urdf", text))
-        summary.append((stem, mass, height) + standing_summary(model))
+        files.append((out_dir / f"{stem}.urdf", urdf_text(stem, title, mass, height, sole)))
+        summary.append((stem, mass, height) + standing_summary(build(stem, mass, height, sole)))
     files.append((out_dir / "limits.json", dump_json(limits_document(sole))))
     return [(path, _write(path, text)) for path, text in files], summary
 
@@ -627,8 +641,20 @@ def main(argv=None):
     parser.add_argument("--sole-width", type=float, default=SOLE_WIDTH, help="m (a variant model)")
     parser.add_argument("--sole-ahead", type=float, default=SOLE[2],
                         help="the sole centre ahead of the ankle, m (a variant model)")
+    parser.add_argument("--user", nargs=2, type=float, metavar=("MASS", "HEIGHT"),
+                        help="print the URDF of one sampled user (kg, m) instead of writing files")
     args = parser.parse_args(argv)
     sole = (args.sole_length, args.sole_width, args.sole_ahead)
+    if args.user is not None:
+        mass, height = args.user
+        users = P["users"]
+        for what, value, (lo, hi) in (("MASS", mass, users["plausible_mass_kg"]),
+                                      ("HEIGHT", height, users["plausible_height_m"])):
+            if not lo <= value <= hi:
+                parser.error(f"--user {what} {value:g}: outside the plausible {lo:g}-{hi:g} "
+                             "(model_parameters.json, users)")
+        sys.stdout.write(urdf_text(*SAMPLED_USER, mass, height, sole))
+        return 0
     if sole != SOLE and pathlib.Path(args.out).resolve() == (pathlib.Path(__file__).resolve().parent / "urdf"):
         parser.error("a variant sole (--sole-*) needs --out: assets/urdf/ holds the models of assets/README.md")
     if not (0.1 <= sole[0] <= 0.5 and 0.05 <= sole[1] <= 0.3 and abs(sole[2]) < 0.5 * sole[0]):
