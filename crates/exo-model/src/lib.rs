@@ -15,19 +15,22 @@
 #![warn(missing_docs)]
 
 pub mod error;
+mod exo_lengths;
+mod exo_solids;
 pub mod generator;
-pub mod model_tree;
+mod model_tree;
 pub mod parameter_file;
 pub mod parameters;
 pub mod python_float;
-pub mod solids;
-pub mod standing;
-pub mod urdf_text;
+mod solids;
+mod standing;
+mod urdf_text;
 pub mod user;
 pub mod user_model;
-pub mod validation;
+mod validation;
 
 pub use error::{ModelError, ParametersError};
+pub use exo_lengths::SoleSize;
 pub use generator::{generate_urdf, named_urdf, table_urdf};
 pub use parameters::Parameters;
 pub use user::UserSpec;

@@ -5,20 +5,10 @@
 //! the hip down, the user's thigh, shank and foot and the sole frames on their exo links. The
 //! numbers all come from the [`ParameterFile`]; assets/README.md explains each placement.
 
-use crate::parameter_file::{AxisSpec, Beam, LimbMotor, ParameterFile, Segment};
-use crate::solids::{combine, diag, solid_box, solid_cylinder, Inertial, Solid, Vec3};
-use crate::validation::LEG;
-
-/// The sole plate: length, width (m) and its centre ahead of the ankle (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SoleSize {
-    /// Along the foot.
-    pub length: f64,
-    /// Across the foot.
-    pub width: f64,
-    /// The centre ahead of the ankle joint.
-    pub ahead: f64,
-}
+use crate::exo_lengths::{lengths, SoleSize};
+use crate::exo_solids::{exo_leg_links, torso_solids};
+use crate::parameter_file::{AxisSpec, ParameterFile, Segment, LEG};
+use crate::solids::{combine, diag, Inertial, Solid, Vec3};
 
 /// A link: its inertial (none for a massless frame), visuals and the comment above it.
 #[derive(Debug, Clone, PartialEq)]
@@ -98,22 +88,6 @@ impl ModelTree {
     }
 }
 
-/// The user-dependent lengths of the exo: thigh, shank (adjustable) and the ankle's height.
-struct Lengths {
-    thigh: f64,
-    shank: f64,
-    ankle: f64,
-}
-
-fn lengths(p: &ParameterFile, height: f64) -> Lengths {
-    let g = &p.geometry;
-    Lengths {
-        thigh: g.thigh_ratio * height,
-        shank: g.shank_ratio * height,
-        ankle: g.ankle_ratio * height + g.sole_thickness_m,
-    }
-}
-
 fn add(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
@@ -127,58 +101,6 @@ fn segment(s: &Segment, mass: f64, length: f64, com: Vec3, long_axis_x: bool) ->
     let i_long = mass * (s.r_longitudinal * length).powf(2.0);
     let inertia = if long_axis_x { diag(i_long, i_tr, i_sag) } else { diag(i_sag, i_tr, i_long) };
     Inertial { mass, com, inertia }
-}
-
-/// A centre given for the left leg, on the leg `side` (+1 left, -1 right).
-fn mirrored(c: Vec3, side: f64) -> Vec3 {
-    [c[0], side * c[1], c[2]]
-}
-
-/// A box along the link's axis, from its joint down `length`.
-fn beam(b: &Beam, length: f64) -> Solid {
-    let [dx, dy] = b.section_m;
-    solid_box(b.mass_kg, [dx, dy, length], [0.0, 0.0, -0.5 * length], &b.material)
-}
-
-/// A cylinder on the link's axis, `down_fraction` of the link's `length` below its joint.
-fn motor(m: &LimbMotor, length: f64) -> Solid {
-    solid_cylinder(m.mass_kg, m.radius_m, m.length_m, m.axis, [0.0, 0.0, -m.down_fraction * length], &m.material)
-}
-
-/// The solids of each exo link of one leg (`side` +1 left, -1 right), in LEG's order.
-fn exo_leg_links(p: &ParameterFile, height: f64, side: f64, sole: SoleSize) -> [Vec<Solid>; 6] {
-    let l = lengths(p, height);
-    let e = &p.exo;
-    let t = p.geometry.sole_thickness_m;
-    let bracket = &e.hip_frontal_link.bracket;
-    let hip_motor = &e.hip_transverse_link.motor;
-    let cross = &e.ankle_link.cross;
-    let plate = &e.foot.sole_plate;
-    let upright = &e.foot.upright;
-    let [ux, uy] = upright.section_m;
-    [
-        vec![solid_box(bracket.mass_kg, bracket.box_m, mirrored(bracket.centre_m, side), &bracket.material)],
-        vec![solid_cylinder(
-            hip_motor.mass_kg,
-            hip_motor.radius_m,
-            hip_motor.length_m,
-            hip_motor.axis,
-            mirrored(hip_motor.centre_m, side),
-            &hip_motor.material,
-        )],
-        vec![beam(&e.thigh.beam, l.thigh), motor(&e.thigh.motor, l.thigh)],
-        vec![beam(&e.shank.beam, l.shank), motor(&e.shank.motor, l.shank)],
-        vec![solid_box(cross.mass_kg, cross.box_m, mirrored(cross.centre_m, side), &cross.material)],
-        vec![
-            solid_box(
-                plate.mass_kg,
-                [sole.length, sole.width, t],
-                [sole.ahead, 0.0, -l.ankle + 0.5 * t],
-                &plate.material,
-            ),
-            solid_box(upright.mass_kg, [ux, uy, l.ankle - t], [0.0, 0.0, -0.5 * (l.ankle - t)], &upright.material),
-        ],
-    ]
 }
 
 /// The joint axes of one leg; the right leg's are the left's mirrored through y = 0 (a
@@ -227,16 +149,7 @@ pub fn build(p: &ParameterFile, name: &str, mass: f64, height: f64, sole: SoleSi
     let s = height / p.de_leva.stature_m;
     let mut m = ModelTree { name: name.to_string(), items: Vec::new() };
 
-    let torso = &p.exo.torso;
-    let solids = vec![
-        solid_box(torso.back_unit.mass_kg, torso.back_unit.box_m, torso.back_unit.centre_m, &torso.back_unit.material),
-        solid_box(
-            torso.pelvis_frame.mass_kg,
-            torso.pelvis_frame.box_m,
-            torso.pelvis_frame.centre_m,
-            &torso.pelvis_frame.material,
-        ),
-    ];
+    let solids = torso_solids(p);
     let inertial = combine(&solids.iter().map(|s| s.inertial).collect::<Vec<_>>());
     m.link(
         "torso",

@@ -36,6 +36,17 @@ pub struct ParameterFile {
 /// The layout version this crate reads.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// The leg joints and their child links, in the order `joints.leg` must list them and the generator builds them: the joint
+/// placements (the knee at the thigh's length, ...) and the user segments hang on these names.
+pub const LEG: [(&str, &str); 6] = [
+    ("hip_frontal", "hip_frontal_link"),
+    ("hip_transverse", "hip_transverse_link"),
+    ("hip_sagittal", "thigh"),
+    ("knee", "shank"),
+    ("ankle_sagittal", "ankle_link"),
+    ("ankle_henke", "foot"),
+];
+
 /// The `users` block.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]

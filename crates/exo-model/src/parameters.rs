@@ -1,7 +1,7 @@
 //! [`Parameters`]: a checked parameter file and what follows from it alone.
 
 use crate::error::ParametersError;
-use crate::model_tree::SoleSize;
+use crate::exo_lengths::SoleSize;
 use crate::parameter_file::{ParameterFile, TableUser};
 use crate::standing::centred_sole_ahead;
 use crate::validation::validate;

@@ -1,7 +1,8 @@
 //! The upright stance q = 0 (every joint rotation the identity): the whole-body CoM over the
 //! ground, and the sole centre placed under the nominal user's (assets/README.md, "The feet").
 
-use crate::model_tree::{build, round_decimals, Item, ModelTree, SoleSize};
+use crate::exo_lengths::SoleSize;
+use crate::model_tree::{build, round_decimals, Item, ModelTree};
 use crate::parameter_file::ParameterFile;
 use crate::solids::Vec3;
 use std::collections::HashMap;

@@ -4,19 +4,8 @@
 
 use crate::error::ParametersError;
 use crate::parameter_file::{
-    AxisSpec, Beam, BoxSolid, CylinderSolid, LimbMotor, ParameterFile, Segment, FORMAT_VERSION,
+    AxisSpec, Beam, BoxSolid, CylinderSolid, LimbMotor, ParameterFile, Segment, FORMAT_VERSION, LEG,
 };
-
-/// The leg joints and their child links, in the order the generator builds them: the joint
-/// placements (the knee at the thigh's length, ...) and the user segments hang on these names.
-pub const LEG: [(&str, &str); 6] = [
-    ("hip_frontal", "hip_frontal_link"),
-    ("hip_transverse", "hip_transverse_link"),
-    ("hip_sagittal", "thigh"),
-    ("knee", "shank"),
-    ("ankle_sagittal", "ankle_link"),
-    ("ankle_henke", "foot"),
-];
 
 /// Sums that must hold (exo mass, de Leva mass fractions) hold to this.
 const SUM_TOLERANCE: f64 = 1e-9;
