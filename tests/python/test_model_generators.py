@@ -95,3 +95,26 @@ def test_both_refuse_an_implausible_user():
     python = subprocess.run([sys.executable, str(REPO / "assets" / "generate.py"), "--user", "70", "3.0"],
                             capture_output=True, text=True)
     assert python.returncode == 2 and "HEIGHT" in python.stderr
+
+
+@pytest.mark.parametrize("mass,height", [(62.0, 1.58), (88.0, 1.88)])
+def test_exo_dynamics_reads_the_rust_model_as_pinocchio_reads_the_python_one(mass, height, tmp_path):
+    """The chain a campaign uses (the Rust generator, then exo-dynamics) against the
+    independent one (generate.py, then Pinocchio): mass and mass matrix, to test_pinocchio's
+    1e-9 of the largest entry."""
+    import exo
+
+    path = tmp_path / "sampled.urdf"
+    path.write_text(exo_model_urdf(mass, height))
+    ours = exo.Model.from_urdf(str(path), floating_base=True)
+    ref = pinocchio_model(GEN.urdf_text(*GEN.SAMPLED_USER, mass, height))
+    # Pinocchio's coordinates by name: the composite root is the six base coordinates.
+    order = list(range(6)) + [ref.idx_vs[ref.getJointId(n)] for n in exo.JOINT_ORDER[6:]]
+    q = np.random.default_rng(11).uniform(-0.4, 0.4, 18)
+    q_pin = np.zeros(18)
+    q_pin[order] = q
+    d_ref = pin.crba(ref, ref.createData(), q_pin)
+    d_ref = np.triu(d_ref) + np.triu(d_ref, 1).T
+    d_ours = np.asarray(ours.crba(q))
+    assert np.max(np.abs(d_ours - d_ref[np.ix_(order, order)])) <= 1e-9 * np.max(np.abs(d_ref))
+    assert abs(ours.mass - (mass + EXO_MASS)) < 1e-10
