@@ -3,9 +3,9 @@
 
 For seeded random users of the campaign's range (50-90 kg, 1.55-1.90 m) and the two named in
 issue 20, both write the URDF of a sampled user; the texts must agree under generate.py's own
-rule for another CPU (`text_differences`: the text identical, numbers within NUMBER_RTOL), and
-Pinocchio must read the same model from both (mass matrix to 1e-12), whose mass is the user's
-plus the exo's 74.4 kg.
+rule for another CPU (`text_differences`: the text identical, numbers within NUMBER_RTOL; on
+this machine they are byte-identical), and Pinocchio must read the same model from both (mass
+matrix to 1e-12 for one text), whose mass is the user's plus the exo's 74.4 kg.
 
 The binary is the one named by EXO_MODEL_BIN (scripts/test: target/debug/exo-model, built by
 its `cargo test --no-run`), else `cargo run -p exo-model`.
@@ -72,7 +72,10 @@ def test_both_generators_write_the_same_model(mass, height):
         assert abs(pin.computeTotalMass(m) - (mass + EXO_MASS)) < 1e-10
     q = np.random.default_rng(7).uniform(-0.4, 0.4, models[0].nq)
     d_python, d_rust = (pin.crba(m, m.createData(), q) for m in models)
-    assert np.max(np.abs(d_rust - d_python)) <= 1e-12 * np.max(np.abs(d_python))
+    # One text (this machine: all of them so far) is one model; numbers a last digit apart
+    # (another CPU's libm, within NUMBER_RTOL = 1e-11) move D by about as much.
+    rtol = 1e-12 if rust == python else 10 * GEN.NUMBER_RTOL
+    assert np.max(np.abs(d_rust - d_python)) <= rtol * np.max(np.abs(d_python))
 
 
 def test_the_committed_models_are_the_binarys():
