@@ -36,6 +36,10 @@ enum Command {
     /// on the ideal and the rapier plant, controller fitted to the user: write envelope.json,
     /// ENVELOPE.md and heat maps.
     Envelope(EnvelopeArgs),
+    /// A Monte-Carlo campaign: runs drawn from a config of factors (default: the device's
+    /// designed range), each on its user's own model, journalled (an interrupted campaign
+    /// resumes); write runs.jsonl and campaign.json (the success rate and its 95 % interval).
+    Campaign(CampaignArgs),
     /// Write a motion and its model as the firmware image the controller core reads in place
     /// from flash (versioned, CRC-32 checksummed; README, "Firmware image"); print its sizes as JSON.
     ExportImage {
@@ -46,6 +50,25 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+#[derive(clap::Args)]
+struct CampaignArgs {
+    /// The config (TOML, one table a factor); default: the designed range.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Runs in all.
+    #[arg(long, default_value_t = 1000)]
+    runs: u64,
+    /// The campaign's seed (each run's own seed is drawn from it and its index).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Output directory (its journal is resumed).
+    #[arg(long, default_value = "out/campaign")]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -185,6 +208,7 @@ fn main() -> ExitCode {
         Command::Stand(args) => stand(*args),
         Command::Robustness(args) => robustness(args),
         Command::Envelope(args) => envelope(args),
+        Command::Campaign(args) => campaign(args),
         Command::ExportImage { motion, out } => exo_sim::image_export::export(&repo_root(), &motion, &out)
             .map_err(|e| e.to_string())
             .and_then(|summary| serde_json::to_string(&summary).map_err(|e| e.to_string()))
@@ -382,6 +406,46 @@ fn envelope(args: EnvelopeArgs) -> Result<bool, String> {
 
 /// The repository: the working directory when it holds `assets/urdf`, else the one this binary
 /// was built from.
+/// Runs a campaign; Ok(true): it ran (its runs' outcomes are results, not errors).
+fn campaign(args: CampaignArgs) -> Result<bool, String> {
+    use exo_sim::campaign::{self, CampaignOptions, CampaignSummary, Config, DEFAULT_CONFIG};
+    let (config, config_text) = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            (Config::parse(&text, path).map_err(|e| e.to_string())?, text)
+        }
+        None => (Config::default_config().map_err(|e| e.to_string())?, DEFAULT_CONFIG.to_string()),
+    };
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    std::fs::write(args.out.join("config.toml"), &config_text).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let options = CampaignOptions { config, config_text, runs: args.runs, seed: args.seed, jobs: args.jobs };
+    let bar = runs_bar("campaign")?;
+    let done = campaign::run(&repo_root(), &args.out, &options, &|done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let summary = CampaignSummary::of(&done, &options);
+    summary.write(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let [lo, hi] = summary.success_wilson95;
+    println!(
+        "{} of {} runs succeed ({:.1} %, 95 % interval {:.1}-{:.1} %); {}",
+        summary.outcomes.get("success").copied().unwrap_or(0),
+        summary.runs,
+        100.0 * summary.success_rate,
+        100.0 * lo,
+        100.0 * hi,
+        summary.outcomes.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+    );
+    println!(
+        "ran {} runs on {} threads in {:.1} s ({:.1} runs/min, {})",
+        summary.ran, summary.threads, summary.wall_s, summary.runs_per_min, summary.cpu
+    );
+    println!("wrote {}", args.out.join("campaign.json").display());
+    Ok(true)
+}
+
 fn repo_root() -> PathBuf {
     if Path::new("assets/urdf/exo_nominal.urdf").exists() {
         PathBuf::from(".")

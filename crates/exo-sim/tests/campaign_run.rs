@@ -1,0 +1,56 @@
+//! A small campaign (`exo_sim::campaign::run`): each run on its sampled user's own model,
+//! every row journalled; an interrupted campaign (rows lost mid-write) resumes to the same rows
+//! bit for bit without re-running the finished ones; the summary counts every outcome.
+
+use std::path::PathBuf;
+
+use exo_sim::campaign::{self, CampaignOptions, CampaignSummary, Config, Outcome, DEFAULT_CONFIG, JOURNAL_FILE};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn temp(tag: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
+    std::env::temp_dir().join(format!("exo-campaign-{tag}-{}-{nanos}", std::process::id()))
+}
+
+fn options(runs: u64) -> CampaignOptions {
+    let config = Config::default_config().expect("default");
+    CampaignOptions { config, config_text: DEFAULT_CONFIG.into(), runs, seed: 42, jobs: 2 }
+}
+
+#[test]
+fn an_interrupted_campaign_resumes_to_the_same_rows() {
+    let (a, b) = (temp("whole"), temp("resumed"));
+    let whole = campaign::run(&root(), &a, &options(3), &|_, _| {}).expect("campaign");
+    assert_eq!(whole.rows.len(), 3);
+    assert_eq!(whole.ran, 3);
+    for r in &whole.rows {
+        assert!(Outcome::from_name(&r.outcome).is_some(), "{}", r.outcome);
+        assert_ne!(r.outcome, "error", "run {}: {}", r.case.index, r.detail);
+        assert!(r.metrics.contains_key("final_com_height_m") && r.metrics.contains_key("violations.zmp_m"));
+    }
+    // Interrupted after its first row and in the middle of writing the second.
+    let text = std::fs::read_to_string(a.join(JOURNAL_FILE)).expect("journal");
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 4, "a header and three rows");
+    std::fs::create_dir_all(&b).expect("dir");
+    let torn = format!("{}\n{}\n{}", lines[0], lines[1], &lines[2][..lines[2].len() / 2]);
+    std::fs::write(b.join(JOURNAL_FILE), torn).expect("write");
+    let resumed = campaign::run(&root(), &b, &options(3), &|_, _| {}).expect("resumed");
+    assert_eq!(resumed.ran, 2, "only the unfinished runs ran again");
+    assert_eq!(resumed.rows, whole.rows, "bit for bit");
+    // Grown to 4 runs: one more, the first three kept.
+    let grown = campaign::run(&root(), &b, &options(4), &|_, _| {}).expect("grown");
+    assert_eq!((grown.ran, grown.rows.len()), (1, 4));
+    assert_eq!(grown.rows[..3], whole.rows[..]);
+    let s = CampaignSummary::of(&grown, &options(4));
+    assert_eq!(s.outcomes.values().sum::<u64>(), 4);
+    assert!(s.success_wilson95[0] <= s.success_rate && s.success_rate <= s.success_wilson95[1]);
+    let users: Vec<_> = std::fs::read_dir(b.join("users")).expect("users").collect();
+    assert!(users.is_empty(), "the runs' models are removed");
+    // Another seed is another campaign: its journal is refused.
+    let other = CampaignOptions { seed: 43, ..options(4) };
+    assert!(campaign::run(&root(), &b, &other, &|_, _| {}).is_err());
+}
