@@ -186,6 +186,23 @@ struct StandArgs {
     /// README, "Faults").
     #[arg(long)]
     no_disturbance_estimate: bool,
+    /// The plant is a user of this mass, kg, on their own model (with --user-height-m; the
+    /// `assets/` generator's, written to OUT/user.urdf); the controller fitted to the nearest
+    /// library user unless --controller-user says.
+    #[arg(long, requires = "user_height_m", conflicts_with = "user")]
+    user_mass_kg: Option<f64>,
+    /// The height of that user, m.
+    #[arg(long, requires = "user_mass_kg")]
+    user_height_m: Option<f64>,
+    /// The plant's foot friction (default: the motion's; the controller keeps the motion's).
+    #[arg(long)]
+    mu_feet: Option<f64>,
+    /// The plant's chair friction (as above).
+    #[arg(long)]
+    mu_chair: Option<f64>,
+    /// RK4 substeps a tick of the ideal plant (default 4; the studies and campaigns run 1).
+    #[arg(long)]
+    substeps: Option<usize>,
     /// Output directory.
     #[arg(long, default_value = "out/stand")]
     out: PathBuf,
@@ -230,11 +247,26 @@ fn main() -> ExitCode {
 /// Runs the closed loop; Ok(success).
 fn stand(args: StandArgs) -> Result<bool, String> {
     let root = repo_root();
+    let (user, controller_user) = match (args.user_mass_kg, args.user_height_m) {
+        (Some(mass_kg), Some(height_m)) => {
+            let params = exo_model::Parameters::bundled().map_err(|e| e.to_string())?;
+            let text = exo_model::generate_urdf(&params, &exo_model::UserSpec { mass_kg, height_m })
+                .map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+            let urdf = args.out.join("user.urdf");
+            std::fs::write(&urdf, text).map_err(|e| format!("{}: {e}", urdf.display()))?;
+            let fitted = args
+                .controller_user
+                .unwrap_or_else(|| exo_sim::campaign::scenario::nearest_user(mass_kg, height_m).into());
+            (UserChoice::Path(urdf), Some(fitted))
+        }
+        _ => (args.user, args.controller_user),
+    };
     let scenario = Scenario {
         motion: args.motion,
         motion_file: args.motion_file,
-        user: args.user,
-        controller_user: args.controller_user,
+        user,
+        controller_user,
         chair_height: args.chair_height,
         user_force: args.user_force,
         spasticity: args.spasticity,
@@ -262,6 +294,10 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     );
     bar.set_message(format!("simulating {}", scenario.motion.name()));
     let mut settings = RunSettings { plant_kind: args.plant, ..RunSettings::default() };
+    settings.plant.friction = exo_sim::campaign::scenario::plant_friction(args.mu_feet, args.mu_chair);
+    if let Some(n) = args.substeps {
+        settings.plant.substeps = n;
+    }
     settings.controller.domain.backend = args.qp_backend;
     settings.controller.disturbance.enabled = !args.no_disturbance_estimate;
     // On rapier, the ideal plant runs the same scenario as the report's reference.

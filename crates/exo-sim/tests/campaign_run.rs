@@ -50,6 +50,32 @@ fn an_interrupted_campaign_resumes_to_the_same_rows() {
     assert!(s.success_wilson95[0] <= s.success_rate && s.success_rate <= s.success_wilson95[1]);
     let users: Vec<_> = std::fs::read_dir(b.join("users")).expect("users").collect();
     assert!(users.is_empty(), "the runs' models are removed");
+    // A row's `exo-sim stand` line runs it again, bit for bit.
+    let row = &grown.rows[3];
+    let line = campaign::scenario::stand_command(&row.case);
+    let out = temp("stand");
+    let mut args: Vec<String> = line.split(' ').skip(1).map(String::from).collect();
+    args.extend(["--no-animation".into(), "--out".into(), out.display().to_string()]);
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_exo-sim"))
+        .args(&args)
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("exo-sim stand");
+    assert!(status.code().is_some_and(|c| c == 0 || c == 3), "{line}: {status}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+    for (k, v) in &row.metrics {
+        let path: Vec<&str> = k.split('.').collect();
+        let got = path.iter().fold(&summary, |s, p| &s[*p]);
+        let got = if k == "failures" {
+            let texts: Vec<&str> = got.as_array().expect("failures").iter().filter_map(|f| f.as_str()).collect();
+            serde_json::Value::String(texts.join("; "))
+        } else {
+            got.clone()
+        };
+        assert_eq!(&got, v, "{k}: {line}");
+    }
     // Another seed is another campaign: its journal is refused.
     let other = CampaignOptions { seed: 43, ..options(4) };
     assert!(campaign::run(&root(), &b, &other, &|_, _| {}).is_err());

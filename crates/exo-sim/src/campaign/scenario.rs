@@ -63,14 +63,60 @@ pub fn scenario(case: &Case, plant_urdf: &Path) -> Result<(Scenario, RunSettings
     })?;
     let mut settings = RunSettings { plant_kind, ..RunSettings::default() };
     settings.plant.substeps = STUDY_SUBSTEPS;
-    // The plant's friction (the controller keeps its motion's). Neither drawn: the motion's;
-    // one drawn: the other is the plants' default.
-    if case.mu_feet.is_some() || case.mu_chair.is_some() {
-        settings.plant.friction = Some(Friction {
-            mu_feet: case.mu_feet.unwrap_or(DEFAULT_FRICTION.mu_feet),
-            mu_chair: case.mu_chair.unwrap_or(DEFAULT_FRICTION.mu_chair),
-            ..DEFAULT_FRICTION
-        });
-    }
+    settings.plant.friction = plant_friction(case.mu_feet, case.mu_chair);
     Ok((scenario, settings))
+}
+
+/// The plant's friction of `mu_feet` and `mu_chair` (the controller keeps its motion's): neither
+/// given, `None` (the motion's); one given, the other is the plants' default.
+pub fn plant_friction(mu_feet: Option<f64>, mu_chair: Option<f64>) -> Option<Friction> {
+    (mu_feet.is_some() || mu_chair.is_some()).then(|| Friction {
+        mu_feet: mu_feet.unwrap_or(DEFAULT_FRICTION.mu_feet),
+        mu_chair: mu_chair.unwrap_or(DEFAULT_FRICTION.mu_chair),
+        ..DEFAULT_FRICTION
+    })
+}
+
+/// The one `exo-sim stand` line that runs `case` again, bit for bit (every number printed to
+/// round-trip exactly).
+pub fn stand_command(case: &Case) -> String {
+    let mut line = format!(
+        "exo-sim stand --user-mass-kg {} --user-height-m {} --controller-user {} --chair-height {} --user-force {}",
+        case.user_mass_kg,
+        case.user_height_m,
+        nearest_user(case.user_mass_kg, case.user_height_m),
+        case.chair_height_m,
+        case.user_force_scale
+    );
+    let mut add = |flag: &str, value: String| {
+        line.push_str(&format!(" --{flag} {value}"));
+    };
+    if case.spasticity_nm > 0.0 {
+        add("spasticity", format!("{}:{}", case.spasticity_side, case.spasticity_nm));
+    }
+    if case.torque_deficiency > 0.0 {
+        add("torque-deficiency", format!("{}:{}", case.deficient_motors, case.torque_deficiency));
+    }
+    if case.imu_noise_deg > 0.0 {
+        add("imu-noise", format!("{}:{}", case.imu_noise_deg, GYRO_NOISE_PER_DEG * case.imu_noise_deg));
+    }
+    if case.imu_bias_deg != 0.0 {
+        add("imu-bias", case.imu_bias_deg.to_string());
+    }
+    if case.encoder_counts > 0 {
+        add("encoders", case.encoder_counts.to_string());
+    }
+    if case.latency_ticks > 0 {
+        add("latency", case.latency_ticks.to_string());
+    }
+    if let Some(mu) = case.mu_feet {
+        add("mu-feet", mu.to_string());
+    }
+    if let Some(mu) = case.mu_chair {
+        add("mu-chair", mu.to_string());
+    }
+    add("fault-seed", case.seed.to_string());
+    add("substeps", STUDY_SUBSTEPS.to_string());
+    add("plant", case.plant.clone());
+    line
 }
