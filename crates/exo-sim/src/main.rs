@@ -328,7 +328,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
             cells.join(" + ")
         );
     }
-    print!("{}", exo_sim::outputs::metrics_table(&summary));
+    print!("{}", exo_sim::outputs::metrics_table(summary));
     if let Some(f) = &summary.first_fault {
         println!("first controller fault {f}");
     }
@@ -341,7 +341,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
         );
     }
     println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
-    println!("{}", exo_sim::outputs::verdict(&summary));
+    println!("{}", exo_sim::outputs::verdict(summary));
     Ok(summary.success)
 }
 
