@@ -8,6 +8,7 @@
 //! - [`outcome`]: how a run ended;
 //! - [`runner`]: the runs on the local cores, journalled and resumed;
 //! - [`summary`]: `campaign.json`, the success rate and its interval;
+//! - [`report`]: `REPORT.md`, the outcomes by cell and factor and the worst runs;
 //! - [`journal`]: the crash-safe journal of finished runs, which a campaign resumes from;
 //! - [`wilson`]: the success rate's confidence interval.
 
@@ -15,6 +16,7 @@ pub mod case;
 pub mod config;
 pub mod journal;
 pub mod outcome;
+pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod summary;

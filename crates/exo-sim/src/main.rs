@@ -464,6 +464,7 @@ fn campaign(args: CampaignArgs) -> Result<bool, String> {
     bar.finish_and_clear();
     let summary = CampaignSummary::of(&done, &options);
     summary.write(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    campaign::report::write(&args.out, &done.rows, &summary).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let [lo, hi] = summary.success_wilson95;
     println!(
         "{} of {} runs succeed ({:.1} %, 95 % interval {:.1}-{:.1} %); {}",
@@ -478,7 +479,7 @@ fn campaign(args: CampaignArgs) -> Result<bool, String> {
         "ran {} runs on {} threads in {:.1} s ({:.1} runs/min, {})",
         summary.ran, summary.threads, summary.wall_s, summary.runs_per_min, summary.cpu
     );
-    println!("wrote {}", args.out.join("campaign.json").display());
+    println!("wrote {} and REPORT.md", args.out.join("campaign.json").display());
     Ok(true)
 }
 
