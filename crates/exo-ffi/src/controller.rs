@@ -2,6 +2,8 @@
 //! controller built from a firmware image, the deadline, and the tag that tells a live buffer.
 //! The tick, with its deadline check and safe command.
 
+use core::ptr;
+
 use exo_control::controller::{Controller, ControllerSettings};
 use exo_control::image::{Image, Tag};
 use exo_control::plan::image as plan_image;
@@ -49,9 +51,15 @@ pub(crate) struct State {
 }
 
 impl State {
-    /// The controller of the image `bytes` (checked, then read in place) with the tick
-    /// deadline `deadline_s` (> 0; infinite: no check). All allocation happens here.
-    pub fn from_image(bytes: &[u8], deadline_s: f64) -> Result<State, ExoStatus> {
+    /// Builds the controller of the image `bytes` (checked, then read in place) with the tick
+    /// deadline `deadline_s` (> 0; infinite: no check) in `dst`. All allocation happens here.
+    /// Written field by field, once everything is built: the controller's top-level structure
+    /// (tens of kB) is not copied through a `State` and a `Result` on the stack.
+    ///
+    /// # Safety
+    /// `dst` is aligned and valid for writes of a `State`; what it holds is overwritten, not
+    /// dropped. On `Err` nothing is written.
+    pub unsafe fn build_in(dst: *mut State, bytes: &[u8], deadline_s: f64) -> Result<(), ExoStatus> {
         if deadline_s.is_nan() || deadline_s <= 0.0 {
             return Err(EXO_ERR_BAD_ARGUMENT);
         }
@@ -68,15 +76,20 @@ impl State {
         }
         let settings = controller_settings();
         let estimator = BaseEstimator::from_plan(&model, &plan).map_err(of_control)?;
-        let controller = Controller::new(&model, &plan, &settings).map_err(of_control)?;
-        Ok(State {
-            model,
-            estimator,
-            controller,
-            torque_max: settings.domain.torque_max_nm,
-            deadline_s,
-            poisoned: false,
-        })
+        // SAFETY: the caller's contract on `dst`; every field is written once, the controller
+        // straight from the constructor's result.
+        unsafe {
+            match Controller::new(&model, &plan, &settings) {
+                Ok(c) => ptr::addr_of_mut!((*dst).controller).write(c),
+                Err(e) => return Err(of_control(e)),
+            }
+            ptr::addr_of_mut!((*dst).model).write(model);
+            ptr::addr_of_mut!((*dst).estimator).write(estimator);
+            ptr::addr_of_mut!((*dst).torque_max).write(settings.domain.torque_max_nm);
+            ptr::addr_of_mut!((*dst).deadline_s).write(deadline_s);
+            ptr::addr_of_mut!((*dst).poisoned).write(false);
+        }
+        Ok(())
     }
 
     /// One tick at `t` on `frame`, the previous tick having taken `last_tick_s` by the

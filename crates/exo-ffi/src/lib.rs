@@ -25,10 +25,16 @@
 //!   std, whose panic handler would be a second one). A Rust firmware uses exo-control
 //!   directly instead.
 //!
-//! # Allocation
-//! `exo_init` allocates the controller's workspaces through the global allocator (lib.rs of
-//! exo-control gives the bytes; only the top-level structure is in the caller's buffer);
-//! `exo_step` allocates nothing on any path (tests/allocations.rs counts); `exo_drop` frees.
+//! # Memory
+//! - The caller's buffer holds the top-level structure only: `exo_controller_size()` bytes
+//!   (61 624 on x86-64 with exo-control's std, 57 128 without; 55 800 on thumbv7em), at most
+//!   [`EXO_CONTROLLER_SIZE_MAX`] on every build (a compile-time check).
+//! - `exo_init` allocates the controller's workspaces through the global allocator: for the
+//!   chair-to-stand motion 922 allocations, 1 687 197 bytes in all, 994 120 kept
+//!   (tests/allocations.rs, x86-64); `exo_drop` frees all of them. `exo_step` allocates nothing
+//!   on any path, refusals included (the same test counts).
+//! - Stack (x86-64, measured with threads of given stack sizes): `exo_init` about 0.7 MB, of
+//!   which `Controller::new` about 0.6 MB; a tick about 44 kB.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]

@@ -13,15 +13,18 @@ use exo_ffi::status::{EXO_DEADLINE_OVERRUN, EXO_ERR_NON_FINITE, EXO_ERR_NULL_POI
 thread_local! {
     static COUNT: Cell<usize> = const { Cell::new(0) };
     static LIVE: Cell<isize> = const { Cell::new(0) };
+    static TOTAL: Cell<usize> = const { Cell::new(0) };
 }
 
 struct Counting;
 
-// SAFETY: forwards to `System`; the counters never allocate (const thread-locals).
+// SAFETY: forwards to `System` (no realloc of its own: the default one goes through these);
+// the counters never allocate (const thread-locals).
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         let _ = COUNT.try_with(|c| c.set(c.get() + 1));
         let _ = LIVE.try_with(|c| c.set(c.get() + layout.size() as isize));
+        let _ = TOTAL.try_with(|c| c.set(c.get() + layout.size()));
         // SAFETY: the caller's layout.
         unsafe { System.alloc(layout) }
     }
@@ -46,10 +49,13 @@ fn counted<R>(f: impl FnOnce() -> R) -> (R, usize, isize) {
 fn a_tick_allocates_nothing_on_any_path() {
     let case = case();
     let buf = Buffer::new();
+    let total = TOTAL.with(Cell::get);
     let (code, count, live) = counted(|| init(&buf, &case.image, 1e-3));
+    let total = TOTAL.with(Cell::get) - total;
     assert_eq!(code, EXO_OK);
     assert!(count > 0, "init builds the controller on the heap");
-    println!("exo_init: {count} allocations, {live} bytes kept; the buffer {} bytes", exo_ffi::exo_controller_size());
+    let size = exo_ffi::exo_controller_size();
+    println!("exo_init: {count} allocations, {total} bytes in all, {live} kept; the buffer {size} bytes");
     let (mut ticks, mut codes) = (0, [0; 3]);
     for (i, (t, f)) in case.ticks.iter().enumerate() {
         let (code, count, _) = counted(|| {
