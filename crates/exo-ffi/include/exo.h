@@ -292,7 +292,7 @@ size_t exo_controller_align(void);
 //
 // # Safety
 // `ctrl` is NULL or points to `ctrl_len` writable bytes; `image` is NULL or points to
-// `image_len` readable bytes, not modified during the call.
+// `image_len` readable bytes that do not overlap them and are not modified during the call.
 exo_status exo_init(exo_controller *ctrl,
                     size_t ctrl_len,
                     const uint8_t *image,

@@ -65,7 +65,7 @@ pub extern "C" fn exo_controller_align() -> usize {
 ///
 /// # Safety
 /// `ctrl` is NULL or points to `ctrl_len` writable bytes; `image` is NULL or points to
-/// `image_len` readable bytes, not modified during the call.
+/// `image_len` readable bytes that do not overlap them and are not modified during the call.
 #[no_mangle]
 pub unsafe extern "C" fn exo_init(
     ctrl: *mut ExoController,
