@@ -36,6 +36,10 @@ enum Command {
     /// on the ideal and the rapier plant, controller fitted to the user: write envelope.json,
     /// ENVELOPE.md and heat maps.
     Envelope(EnvelopeArgs),
+    /// A Monte-Carlo campaign: runs drawn from a config of factors (default: the device's
+    /// designed range), each on its user's own model, journalled (an interrupted campaign
+    /// resumes); write runs.jsonl and campaign.json (the success rate and its 95 % interval).
+    Campaign(CampaignArgs),
     /// Write a motion and its model as the firmware image the controller core reads in place
     /// from flash (versioned, CRC-32 checksummed; README, "Firmware image"); print its sizes as JSON.
     ExportImage {
@@ -46,6 +50,25 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+#[derive(clap::Args)]
+struct CampaignArgs {
+    /// The config (TOML, one table a factor); default: the designed range.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Runs in all.
+    #[arg(long, default_value_t = 1000)]
+    runs: u64,
+    /// The campaign's seed (each run's own seed is drawn from it and its index).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long, default_value_t = 0)]
+    jobs: usize,
+    /// Output directory (its journal is resumed).
+    #[arg(long, default_value = "out/campaign")]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -163,6 +186,23 @@ struct StandArgs {
     /// README, "Faults").
     #[arg(long)]
     no_disturbance_estimate: bool,
+    /// The plant is a user of this mass, kg, on their own model (with --user-height-m; the
+    /// `assets/` generator's, written to OUT/user.urdf); the controller fitted to the nearest
+    /// library user unless --controller-user says.
+    #[arg(long, requires = "user_height_m", conflicts_with = "user")]
+    user_mass_kg: Option<f64>,
+    /// The height of that user, m.
+    #[arg(long, requires = "user_mass_kg")]
+    user_height_m: Option<f64>,
+    /// The plant's foot friction (default: the motion's; the controller keeps the motion's).
+    #[arg(long)]
+    mu_feet: Option<f64>,
+    /// The plant's chair friction (as above).
+    #[arg(long)]
+    mu_chair: Option<f64>,
+    /// RK4 substeps a tick of the ideal plant (default 4; the studies and campaigns run 1).
+    #[arg(long)]
+    substeps: Option<usize>,
     /// Output directory.
     #[arg(long, default_value = "out/stand")]
     out: PathBuf,
@@ -185,6 +225,7 @@ fn main() -> ExitCode {
         Command::Stand(args) => stand(*args),
         Command::Robustness(args) => robustness(args),
         Command::Envelope(args) => envelope(args),
+        Command::Campaign(args) => campaign(args),
         Command::ExportImage { motion, out } => exo_sim::image_export::export(&repo_root(), &motion, &out)
             .map_err(|e| e.to_string())
             .and_then(|summary| serde_json::to_string(&summary).map_err(|e| e.to_string()))
@@ -206,11 +247,26 @@ fn main() -> ExitCode {
 /// Runs the closed loop; Ok(success).
 fn stand(args: StandArgs) -> Result<bool, String> {
     let root = repo_root();
+    let (user, controller_user) = match (args.user_mass_kg, args.user_height_m) {
+        (Some(mass_kg), Some(height_m)) => {
+            let params = exo_model::Parameters::bundled().map_err(|e| e.to_string())?;
+            let text = exo_model::generate_urdf(&params, &exo_model::UserSpec { mass_kg, height_m })
+                .map_err(|e| e.to_string())?;
+            std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+            let urdf = args.out.join("user.urdf");
+            std::fs::write(&urdf, text).map_err(|e| format!("{}: {e}", urdf.display()))?;
+            let fitted = args
+                .controller_user
+                .unwrap_or_else(|| exo_sim::campaign::scenario::nearest_user(mass_kg, height_m).into());
+            (UserChoice::Path(urdf), Some(fitted))
+        }
+        _ => (args.user, args.controller_user),
+    };
     let scenario = Scenario {
         motion: args.motion,
         motion_file: args.motion_file,
-        user: args.user,
-        controller_user: args.controller_user,
+        user,
+        controller_user,
         chair_height: args.chair_height,
         user_force: args.user_force,
         spasticity: args.spasticity,
@@ -238,6 +294,10 @@ fn stand(args: StandArgs) -> Result<bool, String> {
     );
     bar.set_message(format!("simulating {}", scenario.motion.name()));
     let mut settings = RunSettings { plant_kind: args.plant, ..RunSettings::default() };
+    settings.plant.friction = exo_sim::campaign::scenario::plant_friction(args.mu_feet, args.mu_chair);
+    if let Some(n) = args.substeps {
+        settings.plant.substeps = n;
+    }
     settings.controller.domain.backend = args.qp_backend;
     settings.controller.disturbance.enabled = !args.no_disturbance_estimate;
     // On rapier, the ideal plant runs the same scenario as the report's reference.
@@ -268,7 +328,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
             cells.join(" + ")
         );
     }
-    print!("{}", exo_sim::outputs::metrics_table(&summary));
+    print!("{}", exo_sim::outputs::metrics_table(summary));
     if let Some(f) = &summary.first_fault {
         println!("first controller fault {f}");
     }
@@ -281,7 +341,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
         );
     }
     println!("wrote {}", files.iter().map(|f| f.display().to_string()).collect::<Vec<_>>().join(", "));
-    println!("{}", exo_sim::outputs::verdict(&summary));
+    println!("{}", exo_sim::outputs::verdict(summary));
     Ok(summary.success)
 }
 
@@ -382,6 +442,46 @@ fn envelope(args: EnvelopeArgs) -> Result<bool, String> {
 
 /// The repository: the working directory when it holds `assets/urdf`, else the one this binary
 /// was built from.
+/// Runs a campaign; Ok(true): it ran (its runs' outcomes are results, not errors).
+fn campaign(args: CampaignArgs) -> Result<bool, String> {
+    use exo_sim::campaign::{self, CampaignOptions, CampaignSummary, Config, DEFAULT_CONFIG};
+    let (config, config_text) = match &args.config {
+        Some(path) => {
+            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            (Config::parse(&text, path).map_err(|e| e.to_string())?, text)
+        }
+        None => (Config::default_config().map_err(|e| e.to_string())?, DEFAULT_CONFIG.to_string()),
+    };
+    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    std::fs::write(args.out.join("config.toml"), &config_text).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let options = CampaignOptions { config, config_text, runs: args.runs, seed: args.seed, jobs: args.jobs };
+    let bar = runs_bar("campaign")?;
+    let done = campaign::run(&repo_root(), &args.out, &options, &|done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let summary = CampaignSummary::of(&done, &options);
+    summary.write(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let [lo, hi] = summary.success_wilson95;
+    println!(
+        "{} of {} runs succeed ({:.1} %, 95 % interval {:.1}-{:.1} %); {}",
+        summary.outcomes.get("success").copied().unwrap_or(0),
+        summary.runs,
+        100.0 * summary.success_rate,
+        100.0 * lo,
+        100.0 * hi,
+        summary.outcomes.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+    );
+    println!(
+        "ran {} runs on {} threads in {:.1} s ({:.1} runs/min, {})",
+        summary.ran, summary.threads, summary.wall_s, summary.runs_per_min, summary.cpu
+    );
+    println!("wrote {}", args.out.join("campaign.json").display());
+    Ok(true)
+}
+
 fn repo_root() -> PathBuf {
     if Path::new("assets/urdf/exo_nominal.urdf").exists() {
         PathBuf::from(".")
