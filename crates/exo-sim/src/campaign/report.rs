@@ -40,7 +40,12 @@ pub fn render(rows: &[Row], summary: &CampaignSummary) -> String {
     let _ = writeln!(
         md,
         "\n{} runs this call on {} threads in {:.1} s: {:.1} runs/min, {:.1} runs/min a thread ({}).\n",
-        summary.ran, summary.threads, summary.wall_s, summary.runs_per_min, summary.runs_per_min_per_thread, summary.cpu
+        summary.ran,
+        summary.threads,
+        summary.wall_s,
+        summary.runs_per_min,
+        summary.runs_per_min_per_thread,
+        summary.cpu
     );
     md.push_str(
         "Outcomes: `success` (the success rule holds), `stood` (stood up, the rule failed), `halted` \
@@ -72,7 +77,10 @@ fn success_table(md: &mut String, rows: &[Row]) {
         for j in 0..MASS_BINS.len() - 1 {
             let cell: Vec<&Row> = rows
                 .iter()
-                .filter(|r| bin(&CHAIR_BINS, r.case.chair_height_m) == Some(i) && bin(&MASS_BINS, r.case.user_mass_kg) == Some(j))
+                .filter(|r| {
+                    bin(&CHAIR_BINS, r.case.chair_height_m) == Some(i)
+                        && bin(&MASS_BINS, r.case.user_mass_kg) == Some(j)
+                })
                 .collect();
             let ok = cell.iter().filter(|r| r.outcome == "success").count();
             let _ = write!(md, " {ok}/{} |", cell.len());
@@ -105,11 +113,19 @@ fn by_factor(md: &mut String, rows: &[Row]) {
         }
         xs.sort_by(f64::total_cmp);
         let median = xs[xs.len() / 2];
-        let (low, high): (Vec<&Row>, Vec<&Row>) = rows.iter().filter(|r| value(r).is_finite()).partition(|r| value(r) < median);
-        if !low.is_empty() {
+        let known = rows.iter().filter(|r| value(r).is_finite());
+        // A factor off in most runs (its median its least value) splits into off and on.
+        if median == xs[0] {
+            let (on, off): (Vec<&Row>, Vec<&Row>) = known.partition(|r| value(r) > median);
+            outcome_row(md, name, &format!("= {median}"), &off);
+            if !on.is_empty() {
+                outcome_row(md, name, &format!("> {median}"), &on);
+            }
+        } else {
+            let (low, high): (Vec<&Row>, Vec<&Row>) = known.partition(|r| value(r) < median);
             outcome_row(md, name, &format!("< {median:.3}"), &low);
+            outcome_row(md, name, &format!(">= {median:.3}"), &high);
         }
-        outcome_row(md, name, &format!(">= {median:.3}"), &high);
     }
     for (name, value) in [("plan.controller_user", None), ("plant", Some(()))] {
         let key = |r: &Row| match value {
@@ -143,10 +159,10 @@ fn outcome_row(md: &mut String, factor: &str, range: &str, group: &[&Row]) {
 }
 
 /// The failed runs whose ZMP went farthest outside its support polygon (the balance they lost),
-/// each with its `exo-sim stand` line.
+/// each with its `exo-sim stand` line (`error` runs, which did not run, are counted above).
 fn worst(md: &mut String, rows: &[Row]) {
     let margin = |r: &Row| r.metrics.get("min_zmp_margin_m").and_then(|v| v.as_f64()).unwrap_or(f64::NEG_INFINITY);
-    let mut failed: Vec<&Row> = rows.iter().filter(|r| r.outcome != "success").collect();
+    let mut failed: Vec<&Row> = rows.iter().filter(|r| r.outcome != "success" && r.outcome != "error").collect();
     failed.sort_by(|a, b| margin(a).total_cmp(&margin(b)).then(a.case.index.cmp(&b.case.index)));
     let _ = writeln!(md, "## The worst failed runs\n\nBy the ZMP's largest distance outside its support polygon; each line runs it again, bit for bit.\n");
     for r in failed.iter().take(WORST) {
