@@ -41,7 +41,7 @@ enum Command {
     /// resumes); write runs.jsonl and campaign.json (the success rate and its 95 % interval).
     Campaign(CampaignArgs),
     /// Write a motion and its model as the firmware image the controller core reads in place
-    /// from flash (versioned, CRC-32 checksummed; README, "Firmware image"); print its sizes as JSON.
+    /// from flash (versioned, CRC-32 checksummed; README, "Firmware"; docs/firmware.md); print its sizes as JSON.
     ExportImage {
         /// The motion file (MCAP); its model is the URDF its meta names, checked by hash.
         #[arg(long)]
