@@ -195,10 +195,10 @@ struct StandArgs {
     #[arg(long, requires = "user_mass_kg")]
     user_height_m: Option<f64>,
     /// The plant's foot friction (default: the motion's; the controller keeps the motion's).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mu_feet: Option<f64>,
     /// The plant's chair friction (as above).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mu_chair: Option<f64>,
     /// RK4 substeps a tick of the ideal plant (default 4; the studies and campaigns run 1).
     #[arg(long)]

@@ -31,6 +31,23 @@ fn bad_input_is_refused_with_a_message() {
     refused(&["stand", "--foot-fault", "middle:stuck"], "right|left");
     refused(&["stand", "--torque-ripple", "1.5"], "--torque-ripple");
     refused(&["stand", "--plant", "mujoco"], "ideal or rapier");
+    refused(&["stand", "--user-mass-kg", "70"], "--user-height-m");
+    refused(&["stand", "--user-mass-kg", "700", "--user-height-m", "1.7"], "mass");
+    refused(&["stand", "--substeps", "0"], "substeps");
+    refused(&["stand", "--mu-feet", "-1"], "mu");
+}
+
+/// `exo-sim campaign`: a bad config names its file, key and value; a missing one its path.
+#[test]
+fn a_bad_campaign_config_is_named() {
+    let dir = std::env::temp_dir().join(format!("exo-campaign-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let config = dir.join("bad.toml");
+    std::fs::write(&config, "[user_mass_kg]\ndist = \"uniform\"\nmin = 90\nmax = 50\n").expect("write");
+    let out = dir.join("out");
+    let (c, o) = (config.display().to_string(), out.display().to_string());
+    refused(&["campaign", "--config", &c, "--runs", "1", "--out", &o], "`user_mass_kg.max` = 50");
+    refused(&["campaign", "--config", "no/such.toml", "--out", &o], "no/such.toml");
 }
 
 #[test]
