@@ -9,9 +9,11 @@ use core::sync::atomic::{AtomicUsize, Ordering};
 
 use embedded_alloc::LlffHeap;
 
-/// The arena's bytes: what construction needs (the plan the image unpacks into and the
-/// controller built on it; measured in `Measures::heap_high_water_bytes`) with room to spare.
-pub const ARENA_BYTES: usize = 2 * 1024 * 1024;
+/// The arena's bytes: what construction needs with room to spare. Measured (result.json's
+/// `ram.heap_high_water_bytes`): 959 524 bytes for chair-to-stand (the plan the image unpacks
+/// into while the controller is built on it, then the controller; lib.rs of exo-control,
+/// "Allocation"); chair-to-crouch-to-stand's controller keeps 6 % more.
+pub const ARENA_BYTES: usize = 1280 * 1024;
 
 /// The byte the arena is painted with.
 const PAINT: u8 = 0xa5;
