@@ -5,9 +5,11 @@
 //! - `run IMAGE TRACE TORQUES`: the replay on the host, the same `exo_pil::replay` the firmware
 //!   runs, built without exo-control's std.
 //! - `compare --trace T --host H --qemu Q --measures M --elf ELF --out result.json
-//!   [--tolerance 1e-9] [--run KEY=VALUE]...`: every tick's torques of QEMU against the
-//!   host's, with the firmware's measurements and its ELF's footprint, into result.json; exits
-//!   1 when the torques differ beyond the tolerance, a tick failed or is missing.
+//!   [--tolerance 1e-9] [--sim JSONL] [--run KEY=VALUE]...`: every tick's torques of QEMU
+//!   against the host's, with the firmware's measurements and its ELF's footprint, into
+//!   result.json; exits 1 when the torques differ beyond the tolerance, a tick failed or is
+//!   missing. `--sim`: the run's own commands (run.mcap's `/joint_states`, one message a line),
+//!   compared with the host's for information.
 //! - `perturb TORQUES OUT TICK RELATIVE`: a copy of a torque file with the tick's largest
 //!   torque changed by RELATIVE (of max(1 N m, |u|)): scripts/pil checks `compare` refuses it.
 
@@ -132,6 +134,22 @@ fn cmd_compare(args: &[String]) -> Result<bool> {
     let out = flag(args, "--out")?;
 
     let c: Comparison = compare(&host, &qemu);
+    let simulator = match flag(args, "--sim") {
+        Ok(path) => {
+            let text = String::from_utf8(read(path)?).map_err(|e| format!("{path}: {e}"))?;
+            let sim = trace::efforts_from_json_lines(&text).map_err(|e| format!("{path}: {e}"))?;
+            let as_ticks: Vec<_> = host.iter().zip(&sim).map(|(h, u)| TickOutput { u: *u, ..*h }).collect();
+            let s = compare(&host, &as_ticks);
+            json!({
+                "ticks": s.ticks,
+                "max_rel_torque_error": s.max_rel_torque_error,
+                "worst": {"tick": s.worst.0, "joint": s.worst.1},
+                "identical_ticks": s.identical_ticks,
+                "note": "the run's own commands (run.mcap /joint_states effort) against this replay's on the host: the simulator's controller is exo-control's std build (the platform's sin_cos; libm here) and, without sensor faults, gets the plant's base state where this replay estimates it from the raw frame (BaseEstimator)",
+            })
+        }
+        Err(_) => Value::Null,
+    };
     let missing_trace = trace.len().abs_diff(host.len()) + trace.len().abs_diff(announced as usize);
     let passed = c.passes(tolerance) && missing_trace == 0;
     let mut instructions: Vec<u64> = qemu.iter().map(|o| u64::from(o.instructions)).collect();
@@ -209,6 +227,7 @@ fn cmd_compare(args: &[String]) -> Result<bool> {
             "ram_le_256_kib": ram_bytes <= RAM_BYTES,
             "flash_le_1_mib": fp.flash_bytes <= FLASH_BYTES,
         },
+        "simulator": simulator,
         "run": run,
     });
     if let Some(dir) = Path::new(out).parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -247,6 +266,9 @@ fn cmd_compare(args: &[String]) -> Result<bool> {
         m.tick_allocations,
         fp.soft_float
     );
+    if let Some(e) = simulator.get("max_rel_torque_error").and_then(Value::as_f64) {
+        println!("PIL: the host replay against the simulator's own commands: max {e:.3e} (not bit for bit: std sin_cos and the true base state there)");
+    }
     if !passed {
         eprintln!("PIL: FAILED: QEMU's torques are not the host's (or a tick failed); {out}");
     }

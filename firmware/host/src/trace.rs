@@ -80,6 +80,17 @@ pub fn from_json_lines(text: &str) -> Result<Vec<TickInput>, TraceError> {
     Ok(out)
 }
 
+/// The simulator's commanded torques, one `/joint_states` message a line (its `effort`).
+pub fn efforts_from_json_lines(text: &str) -> Result<Vec<[f64; 12]>, TraceError> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = |what: String| TraceError { line: i + 1, field: "effort", what };
+        let m: Value = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
+        out.push(m.get("effort").and_then(numbers::<12>).ok_or_else(|| bad("not 12 numbers".to_string()))?);
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
