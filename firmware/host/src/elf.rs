@@ -23,6 +23,11 @@ const SOFT_FLOAT: [&str; 14] = [
     "__divdf3",
 ];
 
+/// The four operations whose software routines mean the FPU does not do f64 arithmetic (a
+/// build without `-C target-cpu=cortex-m7`).
+pub const SOFT_ARITHMETIC: [&str; 8] =
+    ["__aeabi_dadd", "__aeabi_dsub", "__aeabi_dmul", "__aeabi_ddiv", "__adddf3", "__subdf3", "__muldf3", "__divdf3"];
+
 /// The memory an ELF takes.
 #[derive(Debug, Clone, Default)]
 pub struct Footprint {

@@ -161,6 +161,7 @@ fn cmd_compare(args: &[String]) -> Result<bool> {
     };
     let worst_tick = qemu.iter().position(|o| u64::from(o.instructions) == max).unwrap_or(0);
     let ram_bytes = fp.static_ram_bytes + m.stack_high_water_bytes;
+    let hardware_f64 = !fp.soft_float.iter().any(|f| elf::SOFT_ARITHMETIC.contains(&f.as_str()));
     let ram_needed = fp.static_ram_bytes - m.heap_arena_bytes + m.heap_high_water_bytes + m.stack_high_water_bytes;
     let (wt, wj) = c.worst;
     let sections: Map<String, Value> = fp
@@ -227,6 +228,7 @@ fn cmd_compare(args: &[String]) -> Result<bool> {
             "ram_le_256_kib": ram_bytes <= RAM_BYTES,
             "flash_le_1_mib": fp.flash_bytes <= FLASH_BYTES,
         },
+        "hardware_f64_arithmetic": hardware_f64,
         "simulator": simulator,
         "run": run,
     });
@@ -266,6 +268,9 @@ fn cmd_compare(args: &[String]) -> Result<bool> {
         m.tick_allocations,
         fp.soft_float
     );
+    if !hardware_f64 {
+        println!("PIL: WARNING: f64 arithmetic is in software (built without -C target-cpu=cortex-m7?): the instruction counts are not the M7's");
+    }
     if let Some(e) = simulator.get("max_rel_torque_error").and_then(Value::as_f64) {
         println!("PIL: the host replay against the simulator's own commands: max {e:.3e} (not bit for bit: std sin_cos and the true base state there)");
     }
