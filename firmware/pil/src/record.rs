@@ -89,7 +89,7 @@ pub fn records(
 ) -> Result<(u32, core::slice::ChunksExact<'_, u8>), RecordError> {
     let count = parse_header(file, magic, record_bytes)?;
     let body = &file[HEADER_BYTES..];
-    if body.len() % record_bytes != 0 {
+    if !body.len().is_multiple_of(record_bytes) {
         return Err(RecordError::Truncated { bytes: body.len() });
     }
     Ok((count, body.chunks_exact(record_bytes)))
