@@ -3,7 +3,10 @@
 //! Construction allocates (through `alloc`: the plan the motion section unpacks into, the
 //! controller's domain controllers, solvers and workspaces); a tick allocates nothing. The plan
 //! is dropped once the controller and the estimator are built: only they and the model stay.
+//! The controller (56 kB by value) is kept on the heap, so a `Replay` is small wherever it is
+//! kept and the ticks' stack starts just below its owner's frame.
 
+use alloc::boxed::Box;
 use core::fmt;
 
 use exo_control::controller::{ControlError, Controller, ControllerSettings, Fallback, Phase};
@@ -43,7 +46,7 @@ impl fmt::Display for ReplayError {
 pub struct Replay {
     model: Model,
     estimator: BaseEstimator,
-    controller: Controller,
+    controller: Box<Controller>,
 }
 
 impl Replay {
@@ -56,8 +59,11 @@ impl Replay {
         let plan_bytes = image.section(Tag::Motion).map_err(ReplayError::Image)?;
         let (plan, _) = exo_control::plan::image::decode(plan_bytes).map_err(ReplayError::Plan)?;
         let estimator = BaseEstimator::from_plan(&model, &plan).map_err(ReplayError::Control)?;
-        let controller =
-            Controller::new(&model, &plan, &ControllerSettings::default()).map_err(ReplayError::Control)?;
+        // Straight from the constructor's result into the heap: one 56 kB value on the stack.
+        let controller = match Controller::new(&model, &plan, &ControllerSettings::default()) {
+            Ok(c) => Box::write(Box::new_uninit(), c),
+            Err(e) => return Err(ReplayError::Control(e)),
+        };
         Ok(Replay { model, estimator, controller })
     }
 

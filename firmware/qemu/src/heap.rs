@@ -10,9 +10,9 @@ use core::sync::atomic::{AtomicUsize, Ordering};
 use embedded_alloc::LlffHeap;
 
 /// The arena's bytes: what construction needs with room to spare. Measured (result.json's
-/// `ram.heap_high_water_bytes`): 959 524 bytes for chair-to-stand (the plan the image unpacks
-/// into while the controller is built on it, then the controller; lib.rs of exo-control,
-/// "Allocation"); chair-to-crouch-to-stand's controller keeps 6 % more.
+/// `ram.heap_high_water_bytes`): 1 014 756 bytes for chair-to-stand (the plan the image unpacks
+/// into while the controller is built on it, then the controller, boxed; exo-control's lib.rs,
+/// "Allocation"); chair-to-crouch-to-stand's takes 8 % more.
 pub const ARENA_BYTES: usize = 1280 * 1024;
 
 /// The byte the arena is painted with.
