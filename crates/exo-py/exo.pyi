@@ -376,6 +376,24 @@ def robustness(
     there. Returns the robustness.json content. The GIL is released while it
     runs."""
 
+def campaign(
+    out: _PathLike,
+    *,
+    config: Optional[_PathLike] = None,
+    runs: int = 1000,
+    seed: int = 1,
+    jobs: int = 0,
+    root: Optional[_PathLike] = None,
+) -> Dict[str, Any]:
+    """Run a Monte-Carlo campaign into ``out`` as ``exo-sim campaign``: ``runs`` runs drawn
+    from the TOML ``config`` (default the device's designed range) by ``seed``, on ``jobs``
+    threads (0: one per core), each on its sampled user's own model, the GIL released. The
+    journal in ``out`` is resumed. Writes ``config.toml``, ``runs.jsonl``, ``campaign.json``
+    and ``REPORT.md``; returns the ``campaign.json`` content (``runs``, ``outcomes``,
+    ``success_rate``, ``success_wilson95``, ``wall_s``, ``runs_per_min``, ...). ValueError for
+    a bad config or another campaign's journal; exo.SimulationError otherwise."""
+    ...
+
 def export_image(motion: _PathLike, out: _PathLike, *, root: Optional[_PathLike] = None) -> Dict[str, int]:
     """Write the firmware image of the motion file ``motion`` (and of its model, the URDF its
     meta names under ``root``, default the shipped data, checked by hash) to ``out``, as

@@ -441,3 +441,23 @@ def test_export_image_writes_the_clis_image(tmp_path):
     assert (tmp_path / "py.img").read_bytes()[:8] == b"EXOIMAGE"
     with pytest.raises(FileNotFoundError, match="no_such.mcap"):
         exo.export_image(str(tmp_path / "no_such.mcap"), str(tmp_path / "x.img"))
+
+
+def test_campaign_writes_the_clis_rows(tmp_path):
+    # exo.campaign is exo-sim campaign: the same rows for the same config and seed.
+    summary = exo.campaign(str(tmp_path / "py"), runs=2, seed=9, jobs=2, root=str(ROOT))
+    assert summary["runs"] == 2 and sum(summary["outcomes"].values()) == 2
+    low, high = summary["success_wilson95"]
+    assert 0.0 <= low <= summary["success_rate"] <= high <= 1.0
+    binary = os.environ.get("EXO_SIM_BIN")
+    cmd = [binary] if binary else ["cargo", "run", "--quiet", "-p", "exo-sim", "--"]
+    out = tmp_path / "cli"
+    proc = subprocess.run([*cmd, "campaign", "--runs", "2", "--seed", "9", "--out", str(out)], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    rows = lambda d: (d / "runs.jsonl").read_text().splitlines()
+    assert rows(tmp_path / "py") == rows(out)
+    assert (tmp_path / "py" / "REPORT.md").read_text().startswith("# Campaign: 2 runs, seed 9")
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[chair_height_m]\ndist = "uniform"\nmin = 0.7\nmax = 0.5\n')
+    with pytest.raises(ValueError, match="chair_height_m.max"):
+        exo.campaign(str(tmp_path / "bad"), config=str(bad), runs=1)

@@ -17,6 +17,7 @@ mod arrays;
 mod controller;
 mod data;
 mod errors;
+mod campaign;
 mod image;
 mod model;
 mod motion;
@@ -35,6 +36,7 @@ use pyo3::prelude::*;
 /// - `exo.simulate(...)` -> `exo.SimulationResult`: a closed-loop run as `exo-sim stand`;
 /// - `exo.robustness(...)`: the robustness study as `exo-sim robustness`, its JSON as a dict;
 /// - `exo.export_image(motion, out)`: a motion and its model as a firmware image;
+/// - `exo.campaign(out, ...)`: the Monte-Carlo campaign of `exo-sim campaign`;
 /// - `exo.data_root()`: the nominal URDFs and motions shipped with exo.
 ///
 /// Bad input raises ValueError (a missing file FileNotFoundError); failures of the computation
@@ -52,6 +54,7 @@ fn exo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(data::data_root, m)?)?;
     m.add_function(wrap_pyfunction!(robustness::robustness, m)?)?;
     m.add_function(wrap_pyfunction!(image::export_image, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign, m)?)?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("JOINT_ORDER", exo_dynamics::EXO_JOINT_ORDER.to_vec())?;

@@ -9,11 +9,13 @@
 //! - [`runner`]: the runs on the local cores, journalled and resumed;
 //! - [`summary`]: `campaign.json`, the success rate and its interval;
 //! - [`report`]: `REPORT.md`, the outcomes by cell and factor and the worst runs;
+//! - [`files`]: a whole campaign and its files, as the command line and the wheel run it;
 //! - [`journal`]: the crash-safe journal of finished runs, which a campaign resumes from;
 //! - [`wilson`]: the success rate's confidence interval.
 
 pub mod case;
 pub mod config;
+pub mod files;
 pub mod journal;
 pub mod outcome;
 pub mod report;
@@ -25,6 +27,7 @@ pub mod wilson;
 pub use case::{run_seed, Case, DrawError};
 pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
 pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
+pub use files::{campaign, CampaignFilesError};
 pub use outcome::Outcome;
 pub use runner::{outcome_counts, run, Campaign, CampaignError, CampaignOptions, JOURNAL_FILE};
 pub use summary::CampaignSummary;

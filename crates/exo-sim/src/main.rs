@@ -444,27 +444,21 @@ fn envelope(args: EnvelopeArgs) -> Result<bool, String> {
 /// was built from.
 /// Runs a campaign; Ok(true): it ran (its runs' outcomes are results, not errors).
 fn campaign(args: CampaignArgs) -> Result<bool, String> {
-    use exo_sim::campaign::{self, CampaignOptions, CampaignSummary, Config, DEFAULT_CONFIG};
-    let (config, config_text) = match &args.config {
-        Some(path) => {
-            let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-            (Config::parse(&text, path).map_err(|e| e.to_string())?, text)
-        }
-        None => (Config::default_config().map_err(|e| e.to_string())?, DEFAULT_CONFIG.to_string()),
-    };
-    std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    std::fs::write(args.out.join("config.toml"), &config_text).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    let options = CampaignOptions { config, config_text, runs: args.runs, seed: args.seed, jobs: args.jobs };
     let bar = runs_bar("campaign")?;
-    let done = campaign::run(&repo_root(), &args.out, &options, &|done, total| {
-        bar.set_length(total);
-        bar.set_position(done);
-    })
+    let summary = exo_sim::campaign::campaign(
+        &repo_root(),
+        &args.out,
+        args.config.as_deref(),
+        args.runs,
+        args.seed,
+        args.jobs,
+        &|done, total| {
+            bar.set_length(total);
+            bar.set_position(done);
+        },
+    )
     .map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let summary = CampaignSummary::of(&done, &options);
-    summary.write(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
-    campaign::report::write(&args.out, &done.rows, &summary).map_err(|e| format!("{}: {e}", args.out.display()))?;
     let [lo, hi] = summary.success_wilson95;
     println!(
         "{} of {} runs succeed ({:.1} %, 95 % interval {:.1}-{:.1} %); {}",
