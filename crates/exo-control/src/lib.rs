@@ -34,20 +34,27 @@
 //! The core allocates through `alloc` while it is built and never after: a tick allocates
 //! nothing, its fallbacks included (exo-sim's tests/embedded_tick_allocations.rs on whole
 //! closed loops; tests/init_arena.rs). What a firmware's one-time init arena must hold:
-//! - the [`plan::Plan`]: per domain its contacts, knots (t, q, qdot, u*, zeta*) and its virtual
-//!   constraints and Bezier fit (fixed-capacity values), and the five support polygons' vertices;
-//! - what `Controller::new` allocates on it: one domain controller per stage of Fig. 5 (3 for
-//!   each nominal motion) and the SP one, each with its own clone of the `exo_dynamics::Model`
-//!   (12 kB) and `exo_dynamics::Data` workspaces (20.5 kB each), its QP pattern and value buffers,
-//!   the reduction's, the knots' feedforward, and two QP solvers (the law's and the
-//!   soft-equality one), each on the embedded backend a boxed fixed-capacity solver (32.8 kB)
-//!   with its dense scatter buffers; and the supervisor's stage list (58 kB a stage).
+//! - the [`plan::Plan`]: per domain its contacts, knots (t, q, qdot, u*, zeta*), its virtual
+//!   constraints (their quadratic terms allocated, as many as there are) and Bezier fit, and
+//!   the five support polygons' vertices;
+//! - what `Controller::new` allocates on it: one domain controller for the stages of Fig. 5 (3
+//!   for each nominal motion, and SP), since one stage runs a tick. It holds what a tick writes
+//!   once: the one clone of the `exo_dynamics::Model` (12 kB), the contact elimination with the
+//!   one `exo_dynamics::Data` workspace (20.5 kB; the outputs' terms share it), the wrench rows,
+//!   the QP's value buffers sized to the largest stage, and on the embedded backend one boxed
+//!   fixed-capacity solver (32.8 kB) with its dense scatter, retargeted between the law's QP and
+//!   the soft-equality one and between the stages (each QP's warm start kept). Each stage, one
+//!   allocation a stage, keeps what is its own: its law, reference (outputs, Bezier, the knots'
+//!   feedforward), the spec of its wrench rows and the reduction of its equality rows (compact
+//!   indices); a switch re-targets the shared parts to it without allocating. On Clarabel each
+//!   stage keeps its own two solvers (a Clarabel solver is built for its pattern).
 //!
 //! Measured on the embedded backend (tests/init_arena.rs, this toolchain, to 2 %): the plan
-//! holds 52 613 bytes for chair-to-stand and 100 327 for chair-to-crouch-to-stand;
-//! `Controller::new` then allocates 1 577 404 and 1 635 524 bytes in all (what a bump arena
-//! that never frees needs), at most 980 020 and 1 038 140 live at once, and keeps 954 292 and
-//! 1 012 412.
+//! holds 19 813 bytes for chair-to-stand and 34 727 for chair-to-crouch-to-stand;
+//! `Controller::new` then allocates 692 097 and 692 113 bytes in all (what a bump arena that
+//! never frees needs), at most 252 608 and 252 624 live at once, and keeps 218 028 for both
+//! (the `Controller` itself is 7 680 bytes besides): with the plan, 237 841 and 252 755 bytes
+//! kept, under the 256 KiB (262 144) of DESIGN.md's RAM budget.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 // Panic-free library code (issue 8): no unwrap, expect or panic outside the tests; no indexing

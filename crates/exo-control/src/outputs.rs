@@ -12,8 +12,10 @@
 //!   or a constant set point), and [`TrackingError`]: y = h0 - h_d, ydot = J_h qdot - dh_d/dt and
 //!   the commanded output acceleration Y = d2h_d/dt2 - Kd ydot - Kp y with [`TrackingGains`].
 //!
-//! Everything here is fixed-capacity ([`MAX_OUTPUTS`] outputs, [`MAX_QUADRATIC_TERMS`]
-//! quadratic terms, nalgebra's stack matrices): no allocation, no panic on any input, `no_std`.
+//! Everything here is fixed-capacity ([`MAX_OUTPUTS`] outputs, nalgebra's stack matrices) but
+//! the virtual constraints' quadratic terms, allocated (as many as kept, at most
+//! [`MAX_QUADRATIC_TERMS`]) when they are made: no allocation after, no panic on any input,
+//! `no_std`.
 //! A loaded motion makes them with `Motion::plan` (`crate::motion`, behind the `std` feature).
 //!
 //! # Examples

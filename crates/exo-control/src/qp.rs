@@ -80,6 +80,7 @@ mod pattern;
 mod settings;
 mod status;
 
+pub(crate) use backend::WarmStart;
 pub use backend::{QpBackend, QpSolver};
 #[cfg(feature = "std")]
 pub use clarabel::{Qp, QpInfo};

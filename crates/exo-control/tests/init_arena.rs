@@ -6,7 +6,9 @@
 //! `Controller::new` on it: every byte it allocates (a bump arena that never frees must hold
 //! them all), the most live at once (an arena that frees) and what stays live. The counts are
 //! deterministic for one build; the bound (2 %) leaves room for a toolchain whose `Vec` growth
-//! or nalgebra's storage differ, and is small against the figures reported.
+//! or nalgebra's storage differ, and is small against the figures reported. What the plan and the
+//! controller keep must fit the firmware's RAM budget (DESIGN.md: 256 KiB for static, heap and
+//! stack) together with the `Controller` itself (its inline size).
 #![cfg(feature = "std")]
 
 use std::path::{Path, PathBuf};
@@ -40,8 +42,21 @@ fn arena(file: &str) -> (Bytes, Bytes) {
         let n = allocations(|| ctrl.step(&s, k.t).map(|c| c.u));
         assert_eq!(n, 0, "{file}: tick at {}", k.t);
     }
-    println!("{file}: plan {plan_bytes:?}, controller {ctrl_bytes:?}");
+    println!(
+        "{file}: plan {plan_bytes:?}, controller {ctrl_bytes:?}, inline {} bytes",
+        std::mem::size_of::<Controller>()
+    );
     (plan_bytes, ctrl_bytes)
+}
+
+/// The firmware's RAM, bytes (DESIGN.md's budgets).
+const RAM_BUDGET: usize = 256 * 1024;
+
+/// The plan, what the controller keeps and the `Controller` itself fit the RAM budget (the
+/// stack besides is the firmware's).
+fn fits(what: &str, plan: Bytes, ctrl: Bytes) {
+    let ram = plan.live + ctrl.live + std::mem::size_of::<Controller>();
+    assert!(ram <= RAM_BUDGET, "{what}: {ram} bytes kept, over the {RAM_BUDGET} of the budget");
 }
 
 /// `got` is `want` within 2 %.
@@ -53,17 +68,19 @@ fn near(what: &str, got: usize, want: usize) {
 #[test]
 fn chair_to_stand_init_arena() {
     let (plan, ctrl) = arena("trajectories/chair_to_stand.mcap");
-    near("chair_to_stand plan, live", plan.live, 52_613);
-    near("chair_to_stand controller, total", ctrl.total, 1_577_404);
-    near("chair_to_stand controller, peak", ctrl.peak, 980_020);
-    near("chair_to_stand controller, live", ctrl.live, 954_292);
+    near("chair_to_stand plan, live", plan.live, 19_813);
+    near("chair_to_stand controller, total", ctrl.total, 692_097);
+    near("chair_to_stand controller, peak", ctrl.peak, 252_608);
+    near("chair_to_stand controller, live", ctrl.live, 218_028);
+    fits("chair_to_stand", plan, ctrl);
 }
 
 #[test]
 fn chair_to_crouch_to_stand_init_arena() {
     let (plan, ctrl) = arena("trajectories/chair_to_crouch_to_stand.mcap");
-    near("chair_to_crouch_to_stand plan, live", plan.live, 100_327);
-    near("chair_to_crouch_to_stand controller, total", ctrl.total, 1_635_524);
-    near("chair_to_crouch_to_stand controller, peak", ctrl.peak, 1_038_140);
-    near("chair_to_crouch_to_stand controller, live", ctrl.live, 1_012_412);
+    near("chair_to_crouch_to_stand plan, live", plan.live, 34_727);
+    near("chair_to_crouch_to_stand controller, total", ctrl.total, 692_113);
+    near("chair_to_crouch_to_stand controller, peak", ctrl.peak, 252_624);
+    near("chair_to_crouch_to_stand controller, live", ctrl.live, 218_028);
+    fits("chair_to_crouch_to_stand", plan, ctrl);
 }

@@ -122,6 +122,39 @@ pub struct ContactRows {
     w: SMatrix<f64, MAX_WRENCH_ROWS, 3>,
 }
 
+/// What one domain's [`ContactRows`] are made of (checked): the friction and torsion
+/// coefficients, the soles' CoP regions, the ZMP polygon, and whether the rows are dropped
+/// ([`ContactRows::clear`]). The stages of a motion keep theirs and rebuild one [`ContactRows`]
+/// from it when they start ([`ContactRows::rebuild`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RowsSpec {
+    mu_feet: f64,
+    mu_chair: f64,
+    gamma: f64,
+    soles: [SoleRectangle; 2],
+    polygon: HalfPlanes,
+    cleared: bool,
+}
+
+impl RowsSpec {
+    /// The rows of [`ContactRows::new`]'s arguments, dropped when `cleared`.
+    pub(crate) fn new(
+        mu_feet: f64,
+        mu_chair: f64,
+        gamma: f64,
+        soles: [SoleRectangle; 2],
+        polygon: HalfPlanes,
+        cleared: bool,
+    ) -> Result<Self, ControlError> {
+        for (field, v) in [("mu_feet", mu_feet), ("mu_chair", mu_chair), ("gamma_feet_m", gamma)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ControlError::BadSetting { field });
+            }
+        }
+        Ok(RowsSpec { mu_feet, mu_chair, gamma, soles, polygon, cleared })
+    }
+}
+
 impl ContactRows {
     /// The rows for `elim`'s contacts with friction coefficients `mu_feet`, `mu_chair`, the
     /// torsional coefficient `gamma` (m), the right and left feet's CoP regions `soles` and the
@@ -134,38 +167,53 @@ impl ContactRows {
         soles: [SoleRectangle; 2],
         polygon: HalfPlanes,
     ) -> Result<Self, ControlError> {
-        for (field, v) in [("mu_feet", mu_feet), ("mu_chair", mu_chair), ("gamma_feet_m", gamma)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ControlError::BadSetting { field });
-            }
-        }
-        let mut rows =
-            ContactRows { m: 0, cop_start: 0, zmp_start: 0, soles, polygon, s: SMatrix::zeros(), w: SMatrix::zeros() };
+        let spec = RowsSpec::new(mu_feet, mu_chair, gamma, soles, polygon, false)?;
+        let mut rows = ContactRows::empty();
+        rows.rebuild(elim, &spec);
+        Ok(rows)
+    }
+
+    /// No rows, to be rebuilt ([`ContactRows::rebuild`]).
+    pub(crate) fn empty() -> Self {
+        let polygon = HalfPlanes { n: 0, a: [[0.0; 2]; MAX_POLYGON_VERTICES], b: [0.0; MAX_POLYGON_VERTICES] };
+        let soles = [SoleRectangle { x: [0.0; 2], y: [0.0; 2] }; 2];
+        ContactRows { m: 0, cop_start: 0, zmp_start: 0, soles, polygon, s: SMatrix::zeros(), w: SMatrix::zeros() }
+    }
+
+    /// Makes these the rows of `spec` for `elim`'s contacts, as [`ContactRows::new`] (and
+    /// [`ContactRows::clear`]) make them. Allocation-free.
+    pub(crate) fn rebuild(&mut self, elim: &ContactElimination, spec: &RowsSpec) {
+        let RowsSpec { mu_feet, mu_chair, gamma, soles, polygon, cleared } = *spec;
+        (self.soles, self.polygon) = (soles, polygon);
+        self.s.fill(0.0);
+        self.w.fill(0.0);
         let mut r = 0;
         for k in 0..elim.contacts().len() {
             let Some((contact, o, _)) = elim.contact(k) else { continue };
             let (fx, fy, fz) = (o, o + 1, o + 2);
             let mu = if contact == Contact::Chair { mu_chair } else { mu_feet } / core::f64::consts::SQRT_2;
             for (i, (axis, sign)) in [(fx, 1.0), (fx, -1.0), (fy, 1.0), (fy, -1.0)].into_iter().enumerate() {
-                rows.s[(r + i, axis)] = sign;
-                rows.s[(r + i, fz)] = -mu;
+                self.s[(r + i, axis)] = sign;
+                self.s[(r + i, fz)] = -mu;
             }
             r += 4;
             if contact != Contact::Chair {
                 let mz = o + 5;
                 for sign in [1.0, -1.0] {
-                    rows.s[(r, mz)] = sign;
-                    rows.s[(r, fz)] = -gamma;
+                    self.s[(r, mz)] = sign;
+                    self.s[(r, fz)] = -gamma;
                     r += 1;
                 }
             }
         }
-        rows.cop_start = r;
+        self.cop_start = r;
         let feet = elim.contacts().filter(|&c| c != Contact::Chair).count();
-        rows.zmp_start = r + COP_ROWS * feet;
-        rows.m = rows.zmp_start + polygon.len();
-        rows.update(elim);
-        Ok(rows)
+        self.zmp_start = r + COP_ROWS * feet;
+        self.m = self.zmp_start + polygon.len();
+        self.update(elim);
+        if cleared {
+            self.clear();
+        }
     }
 
     /// Rewrites the CoP rows for the soles' current rotations and the ZMP rows for the current

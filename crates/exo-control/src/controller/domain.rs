@@ -53,9 +53,13 @@ mod assembly;
 mod command;
 mod reference;
 mod settings;
+mod solvers;
+mod workspace;
 
 pub use command::{DomainCommand, Fallback, Law};
 pub use settings::{DomainSettings, SpSettings, TABLE8_TORQUE_MAX_NM};
+
+use alloc::boxed::Box;
 
 use nalgebra::{SVector, Vector3};
 
@@ -67,38 +71,132 @@ use super::reduction::Reduction;
 use crate::bezier::{BezierOutputs, Reanchor};
 use crate::contact::Contact;
 use crate::outputs::{OutputSet, OutputTerms, MAX_OUTPUTS};
-use crate::plan::{DomainPlan, Plan, SupportPolygons, ZmpPolygon};
-use crate::qp::{QpError, QpPattern, QpSettings, QpSolver, QpStatus};
+use crate::plan::{DomainPlan, Plan, PlanKnot, SupportPolygons, ZmpPolygon};
+use crate::qp::{QpBackend, QpError, QpPattern, QpSolver, QpStatus};
 use assembly::{Assembly, Setup};
 use exo_dynamics::Model;
 use reference::Reference;
+use solvers::Solvers;
+pub(crate) use workspace::Workspace;
 
 /// The QP I/O controller of one domain: built once ([`DomainController::su`] or
 /// [`DomainController::sp`], all allocation), then [`DomainController::step`] every tick (no
 /// allocation of exo's own, no panic).
 ///
 /// `t` is the motion's time (an SU domain's Bezier runs over its own start and duration).
+///
+/// Its parts: the stage (law, reference, QP shape: [`DomainStage`]) and what a tick writes (the
+/// model, the elimination, the QP's values and solvers). The supervisor runs the stages of a
+/// motion on one controller, switching the stage ([`DomainController::switch`]).
 pub struct DomainController {
-    law: Law,
-    asm: Assembly,
-    /// The law's QP over the reduced variables; None with [`DomainSettings::soft_outputs`].
-    qp: Option<QpSolver>,
-    soft: QpSolver,
+    stage: Box<DomainStage>,
+    ws: Box<Workspace>,
+    solvers: Solvers,
     command: DomainCommand,
     qddot: SVector<f64, NV>,
 }
 
+/// One stage of a motion: its law and its QP (all but what a tick writes, which the live
+/// [`DomainController`] holds), parked while another stage runs.
+pub(crate) struct DomainStage {
+    law: Law,
+    asm: Assembly,
+    /// [`DomainSettings::soft_outputs`]: the soft-equality QP is the law.
+    soft_outputs: bool,
+    /// Its own solvers while parked, on a backend that cannot retarget one (Clarabel); `None`
+    /// on the embedded backend, whose live solvers are retargeted at each switch.
+    solvers: Option<Solvers>,
+}
+
 impl core::fmt::Debug for DomainController {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let asm = &self.stage.asm;
         f.debug_struct("DomainController")
-            .field("law", &self.law)
-            .field("ny", &self.asm.ny)
-            .field("nc", &self.asm.elim.nc())
-            .field("m_in", &self.asm.reduction.pattern().m_in())
+            .field("law", &self.stage.law)
+            .field("ny", &asm.ny)
+            .field("nc", &self.ws.elim.nc())
+            .field("m_in", &self.ws.pattern.m_in())
             .field("command", &self.command)
             .finish_non_exhaustive()
     }
 }
+
+/// The checks of an SU stage before anything is built: its first knot.
+fn check_su<'d>(
+    model: &Model,
+    domain: &'d DomainPlan,
+    outputs: &OutputSet,
+    bezier: &BezierOutputs,
+) -> Result<&'d PlanKnot, ControlError> {
+    let first = domain.knots.first().ok_or(ControlError::NoKnots)?;
+    if bezier.ny() != outputs.ny() {
+        return Err(ControlError::Outputs(crate::outputs::OutputError::OutputsDiffer {
+            arg: "bezier",
+            expected: outputs.ny(),
+            got: bezier.ny(),
+        }));
+    }
+    if outputs.uses_model() {
+        outputs.check_model(model)?;
+    }
+    Ok(first)
+}
+
+impl DomainStage {
+    /// The SU stage of [`DomainController::su_with_outputs`], built on `ws` (left at its set-up
+    /// state).
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn su(
+        ws: &mut Workspace,
+        model: &Model,
+        domain: &DomainPlan,
+        plan: &Plan,
+        polygon: Option<ZmpPolygon>,
+        outputs: OutputSet,
+        bezier: BezierOutputs,
+        settings: &DomainSettings,
+    ) -> Result<Box<DomainStage>, ControlError> {
+        let first = check_su(model, domain, &outputs, &bezier)?;
+        let reference = Reference::bezier(outputs, bezier, &domain.knots);
+        let polygon = support_polygon(&plan.support_polygons, polygon.unwrap_or(domain.zmp_polygon));
+        let start = (first.t, &first.q[..], &first.qdot[..]);
+        let setup = Setup { law: Law::Su, model, contacts: &domain.contacts, polygon, plan, settings, start };
+        Self::build(&setup, reference, ws)
+    }
+
+    /// The SP stage of [`DomainController::sp`], built on `ws` (left at its set-up state).
+    pub(crate) fn sp(
+        ws: &mut Workspace,
+        model: &Model,
+        plan: &Plan,
+        target_q: &[f64],
+        settings: &DomainSettings,
+        sp: &SpSettings,
+    ) -> Result<Box<DomainStage>, ControlError> {
+        check_finite("target_q", target_q, NV)?;
+        sp.validate()?;
+        let reference = Reference::set_point(model, ws.elim.data_mut(), target_q, sp)?;
+        let polygon = support_polygon(&plan.support_polygons, ZmpPolygon::SpFeetOpt);
+        let settings = DomainSettings { gains: sp.gains, ..*settings };
+        let start = (0.0, target_q, &[0.0; NV][..]);
+        let setup = Setup { law: Law::Sp, model, contacts: &SP_CONTACTS, polygon, plan, settings: &settings, start };
+        Self::build(&setup, reference, ws)
+    }
+
+    fn build(setup: &Setup<'_>, reference: Reference, ws: &mut Workspace) -> Result<Box<DomainStage>, ControlError> {
+        let asm = Assembly::new(setup, reference, ws)?;
+        let soft_outputs = setup.settings.soft_outputs;
+        Ok(Box::new(DomainStage { law: setup.law, asm, soft_outputs, solvers: None }))
+    }
+
+    /// The phase t_bez of an SU stage at `t` (eq. 45); `None` for SP.
+    pub(crate) fn phase(&self, t: f64) -> Option<f64> {
+        self.asm.reference.phase(t)
+    }
+}
+
+/// SP's contacts: both feet.
+const SP_CONTACTS: [Contact; 2] = [Contact::RightFoot, Contact::LeftFoot];
 
 impl DomainController {
     /// The SU controller of `domain` (its contacts, virtual constraints, Bezier fit and knots) of
@@ -129,22 +227,10 @@ impl DomainController {
         bezier: BezierOutputs,
         settings: &DomainSettings,
     ) -> Result<DomainController, ControlError> {
-        let first = domain.knots.first().ok_or(ControlError::NoKnots)?;
-        if bezier.ny() != outputs.ny() {
-            return Err(ControlError::Outputs(crate::outputs::OutputError::OutputsDiffer {
-                arg: "bezier",
-                expected: outputs.ny(),
-                got: bezier.ny(),
-            }));
-        }
-        if outputs.uses_model() {
-            outputs.check_model(model)?;
-        }
-        let reference = Reference::bezier(model, outputs, bezier, &domain.knots);
-        let polygon = support_polygon(&plan.support_polygons, polygon.unwrap_or(domain.zmp_polygon));
-        let start = (first.t, &first.q[..], &first.qdot[..]);
-        let setup = Setup { law: Law::Su, model, contacts: &domain.contacts, polygon, plan, settings, start };
-        Self::build(setup, reference)
+        check_su(model, domain, &outputs, &bezier)?;
+        let mut ws = Box::new(Workspace::new(model, &domain.contacts)?);
+        let stage = DomainStage::su(&mut ws, model, domain, plan, polygon, outputs, bezier, settings)?;
+        Self::new(stage, ws, settings)
     }
 
     /// The SP controller: standing on both feet, the ZMP in SP_feet, the set-point outputs of
@@ -159,28 +245,105 @@ impl DomainController {
     ) -> Result<DomainController, ControlError> {
         check_finite("target_q", target_q, NV)?;
         sp.validate()?;
-        let reference = Reference::set_point(model, target_q, sp)?;
-        let contacts = [Contact::RightFoot, Contact::LeftFoot];
-        let polygon = support_polygon(&plan.support_polygons, ZmpPolygon::SpFeetOpt);
-        let settings = DomainSettings { gains: sp.gains, ..*settings };
-        let start = (0.0, target_q, &[0.0; NV][..]);
-        let setup = Setup { law: Law::Sp, model, contacts: &contacts, polygon, plan, settings: &settings, start };
-        Self::build(setup, reference)
+        OutputSet::SetPoint.check_model(model)?;
+        let mut ws = Box::new(Workspace::new(model, &SP_CONTACTS)?);
+        let stage = DomainStage::sp(&mut ws, model, plan, target_q, settings, sp)?;
+        Self::new(stage, ws, settings)
     }
 
-    fn build(setup: Setup<'_>, reference: Reference) -> Result<DomainController, ControlError> {
-        let asm = Assembly::new(&setup, reference)?;
-        let settings = setup.settings;
-        let qp = if settings.soft_outputs {
-            None
-        } else {
-            Some(QpSolver::new(settings.backend, asm.reduction.pattern(), &asm.reduced_data(), &settings.qp)?)
+    /// The controller running `stage` on `ws` (at the stage's set-up values).
+    fn new(stage: Box<DomainStage>, ws: Box<Workspace>, settings: &DomainSettings) -> Result<Self, ControlError> {
+        let solvers = Solvers::new(&stage, &ws, settings)?;
+        Ok(DomainController { stage, ws, solvers, command: DomainCommand::empty(), qddot: SVector::zeros() })
+    }
+
+    /// Switches to the parked stage `next` (started by the caller: [`DomainController::start_parked`]
+    /// or [`DomainController::continue_parked`]) and returns the one that ran, parked, with
+    /// whether the switch succeeded (an embedded solver that cannot take the stage's QP: never
+    /// after a successful set-up). `continues`: the command carries over (the same domain under
+    /// another polygon, Appendix D-1); otherwise it starts empty. Allocation-free.
+    pub(crate) fn switch(
+        &mut self,
+        next: Box<DomainStage>,
+        continues: bool,
+    ) -> (Box<DomainStage>, Result<(), ControlError>) {
+        let mut old = core::mem::replace(&mut self.stage, next);
+        self.activate();
+        let done = match self.stage.solvers.as_mut() {
+            Some(own) => {
+                core::mem::swap(&mut self.solvers, own);
+                Ok(())
+            }
+            None => self.solvers.start(&self.stage, &mut self.ws.pattern),
         };
-        // The soft-equality QP is always equilibrated: its cost weighs the equality rows 1e4
-        // against the torques, a spread Clarabel's scaling has to even out (off the nominal path).
-        let soft_settings = QpSettings { equilibrate: true, ..settings.qp };
-        let soft = QpSolver::new(settings.backend, &asm.soft_pattern(), &asm.soft_data(), &soft_settings)?;
-        Ok(DomainController { law: setup.law, asm, qp, soft, command: DomainCommand::empty(), qddot: SVector::zeros() })
+        old.solvers = self.stage.solvers.take();
+        if !continues {
+            self.command = DomainCommand::empty();
+        }
+        self.qddot = SVector::zeros();
+        (old, done)
+    }
+
+    /// Builds a parked stage on this controller's workspace (it then holds the stage's set-up
+    /// values; [`DomainController::activate`] restores the live stage's layout): `build`
+    /// makes it; the solvers are the stage's own (Clarabel) or made room for (embedded).
+    pub(crate) fn park(
+        &mut self,
+        build: impl FnOnce(&mut Workspace) -> Result<Box<DomainStage>, ControlError>,
+        settings: &DomainSettings,
+    ) -> Result<Box<DomainStage>, ControlError> {
+        let mut stage = build(&mut self.ws)?;
+        if settings.backend == QpBackend::Embedded {
+            self.solvers.reserve(&stage, &self.ws);
+        } else {
+            stage.solvers = Some(Solvers::new(&stage, &self.ws, settings)?);
+        }
+        Ok(stage)
+    }
+
+    /// The first stage of a motion on a new workspace of `model` with `contacts` (the stage's):
+    /// `build` makes it.
+    pub(crate) fn first_stage(
+        model: &Model,
+        contacts: &[Contact],
+        build: impl FnOnce(&mut Workspace) -> Result<Box<DomainStage>, ControlError>,
+        settings: &DomainSettings,
+    ) -> Result<DomainController, ControlError> {
+        let mut ws = Box::new(Workspace::new(model, contacts)?);
+        let stage = build(&mut ws)?;
+        Self::new(stage, ws, settings)
+    }
+
+    /// Makes the workspace the live stage's (its contacts' layout, its reduced pattern), after
+    /// [`DomainController::park`] or a switch. Allocation-free.
+    pub(crate) fn activate(&mut self) {
+        self.ws.activate(self.stage.asm.layout, &self.stage.asm.rows);
+        self.stage.asm.reduction.fill_pattern(&mut self.ws.pattern);
+    }
+
+    /// [`DomainController::start`] for the parked stage `next` (it uses this controller's
+    /// workspace as scratch). Allocation-free.
+    pub(crate) fn start_parked(
+        &mut self,
+        next: &mut DomainStage,
+        t0: f64,
+        q: &[f64],
+        qdot: &[f64],
+        mode: Reanchor,
+    ) -> Result<(), ControlError> {
+        check_finite("q", q, NV)?;
+        check_finite("qdot", qdot, NV)?;
+        let Workspace { model, elim, terms, .. } = &mut *self.ws;
+        next.asm.reference.start(model, elim.data_mut(), t0, q, qdot, mode, terms)
+    }
+
+    /// [`DomainController::continue_from`] for the parked stage `next` from the live one (the
+    /// command carries over in [`DomainController::switch`]). Allocation-free.
+    pub(crate) fn continue_parked(&self, next: &mut DomainStage) -> Result<(), ControlError> {
+        if !next.asm.reference.continue_from(&self.stage.asm.reference) {
+            return Err(ControlError::BadSetting { field: "continue_from: not the same SU domain" });
+        }
+        Ok(())
     }
 
     /// One tick at time `t` (motion time, s) and state (q, qdot) (18 each, finite): assemble the
@@ -214,7 +377,7 @@ impl DomainController {
         qdot: &[f64],
         command: &[f64],
     ) -> Result<&DomainCommand, ControlError> {
-        check_finite("command", command, self.asm.ny)?;
+        check_finite("command", command, self.stage.asm.ny)?;
         self.run(t, q, qdot, Some(command), None)
     }
 
@@ -232,14 +395,14 @@ impl DomainController {
         check_finite("q", q, NV)?;
         check_finite("qdot", qdot, NV)?;
         let last = (self.command.u, self.command.zeta);
-        self.asm.assemble(t, q, qdot, command, None, true, observed)?;
+        self.stage.asm.assemble(&mut self.ws, t, q, qdot, command, None, true, observed)?;
         let mut iterations = 0;
-        let soft_law = self.qp.is_none();
+        let soft_law = self.stage.soft_outputs;
         let mut solved = !soft_law && self.solve_main(&mut iterations)?;
         let mut fallback = Fallback::None;
         if !solved && !soft_law {
             fallback = Fallback::LastOutput;
-            self.asm.set_cost_reference(Some(last));
+            self.stage.asm.set_cost_reference(&mut self.ws, Some(last));
             solved = self.solve_main(&mut iterations)?;
         }
         if !solved {
@@ -247,9 +410,10 @@ impl DomainController {
             if !soft_law {
                 fallback = Fallback::SoftEquality;
             }
-            self.asm.fill_soft();
-            self.soft.update(&self.asm.soft_data())?;
-            if let Some(x) = solved_x(&mut self.soft, None, &mut iterations, &mut self.command.status)? {
+            self.stage.asm.fill_soft(&mut self.ws);
+            let soft = self.solvers.soft(&self.stage, &mut self.ws.pattern)?;
+            soft.update(&self.stage.asm.soft_data(&self.ws))?;
+            if let Some(x) = solved_x(soft, None, &mut iterations, &mut self.command.status)? {
                 self.finish(&x);
                 solved = true;
             }
@@ -268,13 +432,14 @@ impl DomainController {
 
     /// Solves the law's QP; on success writes the command (not its status fields but `status`).
     fn solve_main(&mut self, iterations: &mut u32) -> Result<bool, ControlError> {
-        if !self.asm.reduce() {
+        if !self.stage.asm.reduce(&mut self.ws) {
             self.command.status = QpStatus::NumericalError;
             return Ok(false);
         }
-        let Some(qp) = self.qp.as_mut() else { return Ok(false) };
-        qp.update(&self.asm.reduced_data())?;
-        match solved_x(qp, Some(&self.asm.reduction), iterations, &mut self.command.status)? {
+        let Some(qp) = self.solvers.law(&self.stage, &mut self.ws.pattern)? else { return Ok(false) };
+        let asm = &self.stage.asm;
+        qp.update(&asm.reduced_data(&self.ws))?;
+        match solved_x(qp, Some(&asm.reduction), iterations, &mut self.command.status)? {
             Some(x) => {
                 self.finish(&x);
                 Ok(true)
@@ -286,21 +451,21 @@ impl DomainController {
     /// Writes the command of x (u clamped to the torque bounds: a solved QP meets them to its
     /// tolerance; the clamp makes it exact).
     fn finish(&mut self, x: &SVector<f64, NQP>) {
-        let asm = &self.asm;
-        let gamma = asm.elim.gamma(x);
-        self.qddot = asm.elim.qddot(x);
+        let (asm, ws) = (&self.stage.asm, &*self.ws);
+        let gamma = ws.elim.gamma(x);
+        self.qddot = ws.elim.qddot(x);
         let c = &mut self.command;
         for (i, u) in c.u.iter_mut().enumerate() {
             *u = x[i].clamp(-asm.torque_max[i], asm.torque_max[i]);
         }
         c.zeta.copy_from_slice(&x.as_slice()[NU..]);
         c.gamma.copy_from_slice(gamma.as_slice());
-        let zeta_world = asm.elim.torso_rotation() * Vector3::new(c.zeta[0], c.zeta[1], c.zeta[2]);
-        c.zmp = zmp(&asm.elim, gamma.as_slice(), &zeta_world).unwrap_or([f64::NAN; 2]);
+        let zeta_world = ws.elim.torso_rotation() * Vector3::new(c.zeta[0], c.zeta[1], c.zeta[2]);
+        c.zmp = zmp(&ws.elim, gamma.as_slice(), &zeta_world).unwrap_or([f64::NAN; 2]);
         c.y = [0.0; MAX_OUTPUTS];
         c.ydot = [0.0; MAX_OUTPUTS];
-        c.y[..asm.ny].copy_from_slice(asm.tracking.y());
-        c.ydot[..asm.ny].copy_from_slice(asm.tracking.ydot());
+        c.y[..asm.ny].copy_from_slice(ws.tracking.y());
+        c.ydot[..asm.ny].copy_from_slice(ws.tracking.ydot());
     }
 
     /// Re-anchors an SU domain's Bezier at `t0` on the state (q, qdot) (Appendix D: y(t0) = 0;
@@ -308,15 +473,15 @@ impl DomainController {
     pub fn start(&mut self, t0: f64, q: &[f64], qdot: &[f64], mode: Reanchor) -> Result<(), ControlError> {
         check_finite("q", q, NV)?;
         check_finite("qdot", qdot, NV)?;
-        let Assembly { model, reference, terms, .. } = &mut self.asm;
-        reference.start(model, t0, q, qdot, mode, terms)
+        let Workspace { model, elim, terms, .. } = &mut *self.ws;
+        self.stage.asm.reference.start(model, elim.data_mut(), t0, q, qdot, mode, terms)
     }
 
     /// Takes over the reference of `other` (an SU controller of the same domain with another
     /// polygon): the re-anchored Bezier and its start, without resetting t_bez (Appendix D-1),
     /// and its last command as the fallback's last output. Allocation-free.
     pub fn continue_from(&mut self, other: &DomainController) -> Result<(), ControlError> {
-        if !self.asm.reference.continue_from(&other.asm.reference) {
+        if !self.stage.asm.reference.continue_from(&other.stage.asm.reference) {
             return Err(ControlError::BadSetting { field: "continue_from: not the same SU domain" });
         }
         self.command = other.command;
@@ -325,7 +490,7 @@ impl DomainController {
 
     /// The phase t_bez of an SU domain at `t` (eq. 45); `None` for SP.
     pub fn phase(&self, t: f64) -> Option<f64> {
-        self.asm.reference.phase(t)
+        self.stage.phase(t)
     }
 
     /// Seeds the last command (the fallback's last output), e.g. at a domain switch.
@@ -336,7 +501,7 @@ impl DomainController {
 
     /// SU or SP.
     pub fn law(&self) -> Law {
-        self.law
+        self.stage.law
     }
 
     /// The last command.
@@ -351,43 +516,43 @@ impl DomainController {
 
     /// The output acceleration Y the last tick imposed (ny).
     pub fn output_acceleration(&self) -> &[f64] {
-        &self.asm.y_cmd[..self.asm.ny]
+        &self.ws.y_cmd[..self.stage.asm.ny]
     }
 
     /// The outputs evaluated at the last tick's state: h0, J_h, Jdot_h qdot.
     pub fn output_terms(&self) -> &OutputTerms {
-        &self.asm.terms
+        &self.ws.terms
     }
 
     /// The dynamics terms and the elimination at the last tick's state.
     pub fn elimination(&self) -> &ContactElimination {
-        &self.asm.elim
+        &self.ws.elim
     }
 
     /// The wrench rows of the last tick.
     pub fn contact_rows(&self) -> &ContactRows {
-        &self.asm.rows
+        &self.ws.rows
     }
 
     /// The interpolated feedforward (u*, zeta*) at `t` (SU); zeros for SP.
     pub fn feedforward(&self, t: f64) -> ([f64; NU], [f64; 3]) {
-        self.asm.reference.feedforward(t)
+        self.stage.asm.reference.feedforward(t)
     }
 
     /// The fixed pattern of the QP Clarabel solves: the law's with its equality rows
     /// eliminated (over 15 - ny variables, no equality rows; see `reduction`).
     pub fn pattern(&self) -> &QpPattern {
-        self.asm.reduction.pattern()
+        &self.ws.pattern
     }
 
     /// Number of outputs ny.
     pub fn ny(&self) -> usize {
-        self.asm.ny
+        self.stage.asm.ny
     }
 
     /// The SP set point (eq. 35's six values in the target posture); `None` for SU.
     pub fn set_point(&self) -> Option<&[f64; MAX_OUTPUTS]> {
-        self.asm.reference.set_point_target()
+        self.stage.asm.reference.set_point_target()
     }
 }
 

@@ -54,16 +54,24 @@ struct Slot {
     offset: usize,
 }
 
+/// A domain's contacts as the elimination walks them: their frames and rows in Gamma. The
+/// stages of a motion share one [`ContactElimination`] and set their layout on it when they
+/// start ([`ContactElimination::set_layout`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ContactLayout {
+    slots: [Slot; 3],
+    n_contacts: usize,
+    nc: usize,
+    torso_top: FrameId,
+}
+
 /// The dynamics terms of one domain at (q, qdot) and the affine maps x -> Gamma(x), x -> qddot(x)
 /// (module docs). Built once per domain ([`ContactElimination::new`], which allocates the
 /// dynamics [`Data`]); [`ContactElimination::update`] allocates nothing.
 #[derive(Debug, Clone)]
 pub struct ContactElimination {
     data: Data,
-    slots: [Slot; 3],
-    n_contacts: usize,
-    nc: usize,
-    torso_top: FrameId,
+    layout: ContactLayout,
     /// D(q), 18 x 18.
     d: SMatrix<f64, NV, NV>,
     /// h = C(q, qdot) qdot + G(q).
@@ -95,10 +103,10 @@ pub struct ContactElimination {
     v: SMatrix<f64, NV, NQP>,
 }
 
-impl ContactElimination {
-    /// The elimination for a domain with `contacts` (Gamma order: right foot, left foot, then
-    /// optionally the chair; each at most once) on the 18-coordinate exo `model`.
-    pub fn new(model: &Model, contacts: &[Contact]) -> Result<Self, ControlError> {
+impl ContactLayout {
+    /// The layout of `contacts` (Gamma order: right foot, left foot, then optionally the chair;
+    /// each at most once) on the 18-coordinate exo `model`.
+    pub(crate) fn new(model: &Model, contacts: &[Contact]) -> Result<Self, ControlError> {
         if model.nv() != NV || model.nq() != NV {
             return Err(ControlError::ModelDof { got: model.nv() });
         }
@@ -124,12 +132,17 @@ impl ContactElimination {
             slots[k] = Slot { contact, frame: frame(name)?, offset };
             offset += contact.dim();
         }
+        Ok(ContactLayout { slots, n_contacts: contacts.len(), nc: offset, torso_top })
+    }
+}
+
+impl ContactElimination {
+    /// The elimination for a domain with `contacts` (Gamma order: right foot, left foot, then
+    /// optionally the chair; each at most once) on the 18-coordinate exo `model`.
+    pub fn new(model: &Model, contacts: &[Contact]) -> Result<Self, ControlError> {
         Ok(ContactElimination {
+            layout: ContactLayout::new(model, contacts)?,
             data: Data::new(model),
-            slots,
-            n_contacts: contacts.len(),
-            nc: offset,
-            torso_top,
             d: SMatrix::zeros(),
             h: SVector::zeros(),
             j: SMatrix::zeros(),
@@ -151,6 +164,18 @@ impl ContactElimination {
         })
     }
 
+    /// Switches to another domain's contacts (a layout of the same model): every term is
+    /// recomputed by the next [`ContactElimination::update`]. Allocation-free.
+    pub(crate) fn set_layout(&mut self, layout: ContactLayout) {
+        self.layout = layout;
+    }
+
+    /// The dynamics workspace, for the outputs evaluated at the same state (its kinematics
+    /// cache then serves both).
+    pub(crate) fn data_mut(&mut self) -> &mut Data {
+        &mut self.data
+    }
+
     /// Computes every term at (q, qdot) (18 finite entries each). Allocation-free. On error the
     /// terms are partly updated and must not be used.
     pub fn update(&mut self, model: &Model, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
@@ -160,8 +185,8 @@ impl ContactElimination {
         self.h.copy_from(nonlinear_effects(model, &mut self.data, q, qdot)?);
         self.j.fill(0.0);
         self.jdot_qdot.fill(0.0);
-        for k in 0..self.n_contacts {
-            let Slot { contact, frame, offset } = self.slots[k];
+        for k in 0..self.layout.n_contacts {
+            let Slot { contact, frame, offset } = self.layout.slots[k];
             let rows = contact.dim();
             frame_jacobian(model, &mut self.data, q, frame, &mut jac_view(&mut self.frame_jac))?;
             let acc = frame_jdot_qdot(model, &mut self.data, q, qdot, frame)?;
@@ -174,8 +199,8 @@ impl ContactElimination {
             let pose = frame_placement(model, &mut self.data, q, frame)?;
             (self.positions[k], self.orientations[k]) = (pose.translation, pose.rotation);
         }
-        frame_jacobian(model, &mut self.data, q, self.torso_top, &mut jac_view(&mut self.frame_jac))?;
-        self.top = frame_placement(model, &mut self.data, q, self.torso_top)?.translation;
+        frame_jacobian(model, &mut self.data, q, self.layout.torso_top, &mut jac_view(&mut self.frame_jac))?;
+        self.top = frame_placement(model, &mut self.data, q, self.layout.torso_top)?.translation;
         self.rotation = torso_rotation(q[3], q[4], q[5]);
         let j_top = self.frame_jac.fixed_rows::<3>(0);
         self.j_ext = self.rotation.transpose() * j_top;
@@ -210,7 +235,7 @@ impl ContactElimination {
         // dot product an entry, a chain of dependent additions): the update 14.5 -> 13.5 us.
         let wt = self.w.transpose();
         let mut m: SMatrix<f64, NC_MAX, NC_MAX> = wt * self.w;
-        for i in self.nc..NC_MAX {
+        for i in self.layout.nc..NC_MAX {
             m[(i, i)] = 1.0;
         }
         if !self.chol_m.factor(&m) {
@@ -247,22 +272,23 @@ impl ContactElimination {
 
     /// Number of contact constraints nc (15 sitting, 12 standing).
     pub fn nc(&self) -> usize {
-        self.nc
+        self.layout.nc
     }
 
     /// The contacts, in Gamma order.
     pub fn contacts(&self) -> impl ExactSizeIterator<Item = Contact> + '_ {
-        self.slots[..self.n_contacts].iter().map(|s| s.contact)
+        self.layout.slots[..self.layout.n_contacts].iter().map(|s| s.contact)
     }
 
     /// Contact `k`'s first row in Gamma, its dimension and its frame's world position.
     pub fn contact(&self, k: usize) -> Option<(Contact, usize, Vector3<f64>)> {
-        (k < self.n_contacts).then(|| (self.slots[k].contact, self.slots[k].offset, self.positions[k]))
+        (k < self.layout.n_contacts)
+            .then(|| (self.layout.slots[k].contact, self.layout.slots[k].offset, self.positions[k]))
     }
 
     /// Contact `k`'s frame rotation (frame axes to world): a sole's axes.
     pub fn contact_rotation(&self, k: usize) -> Option<&Matrix3<f64>> {
-        self.orientations[..self.n_contacts].get(k)
+        self.orientations[..self.layout.n_contacts].get(k)
     }
 
     /// D(q) (18 x 18).

@@ -41,15 +41,14 @@ pub(crate) struct Reduction {
     free: [usize; NQP],
     /// Per row of the full A_in: whether it touches a basic column (then dense over z).
     row_dense: Vec<bool>,
-    /// The full A_in, dense row-major (m_in x 15), scattered from the caller's pattern order.
-    a_full: Vec<f64>,
-    /// The full A_in's entries, in the caller's pattern order.
-    entries: Vec<(usize, usize)>,
-    /// Per reduced A_in value of a sparse row, its column of x (unused for dense rows).
-    source: Vec<usize>,
+    /// Per row of A_in, its number of entries in the reduced pattern.
+    row_len: Vec<u8>,
+    /// The full A_in's entries (row, column), in the caller's pattern order.
+    entries: Vec<(u16, u8)>,
+    /// Per reduced A_in value, its column of z: the reduced pattern is row by row these.
+    z: Vec<u8>,
     m: SMatrix<f64, MAX_OUTPUTS, NQP>,
     c: SVector<f64, MAX_OUTPUTS>,
-    pattern: QpPattern,
 }
 
 impl Reduction {
@@ -118,31 +117,31 @@ impl Reduction {
                 rows[r].push(z_of[c]);
             }
         }
-        let mut a_in = Vec::new();
-        let mut source = Vec::new();
+        let mut z = Vec::new();
+        let mut row_len = Vec::with_capacity(m_in);
         for (r, cols) in rows.iter_mut().enumerate() {
             if row_dense[r] {
-                a_in.extend((0..nf).map(|k| (r, k)));
-                source.extend((0..nf).map(|k| free[k]));
+                z.extend(0..nf as u8);
+                row_len.push(nf as u8);
             } else {
                 cols.sort_unstable();
-                a_in.extend(cols.iter().map(|&k| (r, k)));
-                source.extend(cols.iter().map(|&k| free[k]));
+                z.extend(cols.iter().map(|&k| k as u8));
+                row_len.push(u8::try_from(cols.len()).ok()?);
             }
         }
-        let pattern = QpPattern::new(nf, 0, m_in).with_p_dense().with_a_in(a_in);
+        let entry = |&(r, c): &(usize, usize)| Some((u16::try_from(r).ok()?, u8::try_from(c).ok()?));
+        let entries = full.a_in.iter().map(entry).collect::<Option<Vec<_>>>()?;
         Some(Reduction {
             ny,
             nf,
             basic,
             free,
             row_dense,
-            a_full: vec![0.0; m_in * NQP],
-            entries: full.a_in.clone(),
-            source,
+            row_len,
+            entries,
+            z,
             m: SMatrix::zeros(),
             c: SVector::zeros(),
-            pattern,
         })
     }
 
@@ -154,18 +153,35 @@ impl Reduction {
             basic: [0; MAX_OUTPUTS],
             free: [0; NQP],
             row_dense: Vec::new(),
-            a_full: Vec::new(),
+            row_len: Vec::new(),
             entries: Vec::new(),
-            source: Vec::new(),
+            z: Vec::new(),
             m: SMatrix::zeros(),
             c: SVector::zeros(),
-            pattern: QpPattern::new(0, 0, 0),
         }
     }
 
-    /// The reduced QP's pattern: nf variables, no equality rows, the full QP's inequality rows.
-    pub(crate) fn pattern(&self) -> &QpPattern {
-        &self.pattern
+    /// The reduced QP's pattern: nf variables, no equality rows, the full QP's inequality rows
+    /// (allocates: for the set-up; [`Reduction::fill_pattern`] reuses a pattern's storage).
+    pub(crate) fn pattern(&self) -> QpPattern {
+        let mut p = QpPattern::new(0, 0, 0);
+        self.fill_pattern(&mut p);
+        p
+    }
+
+    /// Writes the reduced QP's pattern into `out` (P dense over z, A_in row by row: a dense row
+    /// over z, a sparse one its own entries mapped to z), allocation-free within its capacity.
+    pub(crate) fn fill_pattern(&self, out: &mut QpPattern) {
+        let nf = self.nf;
+        (out.n, out.m_eq, out.m_in) = (nf, 0, self.row_len.len());
+        out.p.clear();
+        out.p.extend((0..nf).flat_map(|r| (r..nf).map(move |c| (r, c))));
+        out.a_eq.clear();
+        out.a_in.clear();
+        let mut z = self.z.iter();
+        for (r, &len) in self.row_len.iter().enumerate() {
+            out.a_in.extend(z.by_ref().take(usize::from(len)).map(|&k| (r, usize::from(k))));
+        }
     }
 
     /// M and c of this tick from the full `a_eq` (row-major ny x 15) and `b_eq`; false when B is
@@ -226,15 +242,16 @@ impl Reduction {
     }
 
     /// The reduced rows of the full `a_in` (the full pattern's order) and `b_in` (after
-    /// [`Reduction::factor`]) into `a_z` (the reduced pattern's order) and `b_z`.
-    pub(crate) fn rows(&mut self, a_in: &[f64], b_in: &[f64], a_z: &mut [f64], b_z: &mut [f64]) {
+    /// [`Reduction::factor`]) into `a_z` (the reduced pattern's order) and `b_z`. `a_full` is
+    /// scratch for the full A_in, dense row-major (at least m_in x 15), zero off the pattern.
+    pub(crate) fn rows(&self, a_in: &[f64], b_in: &[f64], a_full: &mut [f64], a_z: &mut [f64], b_z: &mut [f64]) {
         let (ny, nf) = (self.ny, self.nf);
         for (&(r, c), &v) in self.entries.iter().zip(a_in) {
-            self.a_full[r * NQP + c] = v;
+            a_full[usize::from(r) * NQP + usize::from(c)] = v;
         }
         let mut k = 0;
-        for (r, &dense) in self.row_dense.iter().enumerate() {
-            let row = &self.a_full[r * NQP..(r + 1) * NQP];
+        for (r, (&dense, &len)) in self.row_dense.iter().zip(&self.row_len).enumerate() {
+            let row = &a_full[r * NQP..(r + 1) * NQP];
             if dense {
                 let mut b = b_in[r];
                 for (e, &col) in self.basic[..ny].iter().enumerate() {
@@ -251,8 +268,8 @@ impl Reduction {
                 k += nf;
             } else {
                 b_z[r] = b_in[r];
-                while k < self.source.len() && self.pattern.a_in[k].0 == r {
-                    a_z[k] = row[self.source[k]];
+                for _ in 0..len {
+                    a_z[k] = row[self.free[usize::from(self.z[k])]];
                     k += 1;
                 }
             }

@@ -49,7 +49,7 @@ use nalgebra::SVector;
 
 use super::contact_rows::HalfPlanes;
 use super::disturbance::{DisturbanceObserver, DisturbanceSettings, ForceReadings};
-use super::domain::{DomainCommand, DomainController, DomainSettings, Fallback, SpSettings};
+use super::domain::{DomainCommand, DomainController, DomainSettings, DomainStage, Fallback, SpSettings, Workspace};
 use super::elimination::{NC_MAX, NQP, NU, NV};
 use super::error::ControlError;
 #[cfg(feature = "std")]
@@ -59,7 +59,7 @@ use super::sole::SoleCorners;
 use super::watchdog::{Frame, Watchdog, WatchdogSettings};
 use crate::bezier::Reanchor;
 use crate::contact::Contact;
-use crate::outputs::MAX_OUTPUTS;
+use crate::outputs::{OutputSet, MAX_OUTPUTS};
 use crate::plan::{DomainPlan, Guard, Plan, ZmpPolygon};
 use crate::qp::QpStatus;
 
@@ -210,7 +210,8 @@ enum Exit {
 struct Stage {
     phase: Phase,
     domain: usize,
-    ctrl: DomainController,
+    /// Its domain controller's stage, parked (`None` while it runs, in `live`).
+    part: Option<Box<DomainStage>>,
     exit: Exit,
     /// Continues the previous stage's Bezier (same domain, another polygon).
     continues: bool,
@@ -220,7 +221,11 @@ struct Stage {
 pub struct Controller {
     settings: ControllerSettings,
     stages: Vec<Stage>,
-    sp: DomainController,
+    /// The SP stage, parked until stopping.
+    sp: Option<Box<DomainStage>>,
+    /// The domain controller running the current stage; the stages share its workspace and
+    /// (embedded backend) its solvers, so one stage's buffers are in memory at a time.
+    live: DomainController,
     /// Current stage; `stages.len()` is stopping.
     stage: usize,
     started: bool,
@@ -256,36 +261,32 @@ impl Controller {
         let last = plan.domains.last().ok_or(ControlError::NoKnots)?;
         let target = last.knots.last().ok_or(ControlError::NoKnots)?;
         let ds = &settings.domain;
-        let su = |d: &DomainPlan, polygon: Option<ZmpPolygon>| match settings.objectives.literature_set() {
-            None => DomainController::su(model, d, plan, polygon, ds),
+        let su = |ws: &mut Workspace, d: &DomainPlan, polygon: Option<ZmpPolygon>| match settings
+            .objectives
+            .literature_set()
+        {
+            None => {
+                let outputs = OutputSet::VirtualConstraints(d.virtual_constraints.clone());
+                DomainStage::su(ws, model, d, plan, polygon, outputs, d.bezier.clone(), ds)
+            }
             #[cfg(feature = "std")]
             Some(set) => {
                 let bezier = fit_outputs(model, d, &set)?;
-                DomainController::su_with_outputs(model, d, plan, polygon, set, bezier, ds)
+                DomainStage::su(ws, model, d, plan, polygon, set, bezier, ds)
             }
             // The literature fit is std's (its module docs).
             #[cfg(not(feature = "std"))]
             Some(_) => Err(ControlError::BadSetting { field: "objectives: the literature fit needs std" }),
         };
-        // One stage a domain, and one more where the last domain splits (Appendix D-1).
-        let mut stages = Vec::with_capacity(plan.domains.len() + 1);
+        // One stage a domain, and one more where the last domain splits (Appendix D-1): what each
+        // is, then its domain controller's stage, the first live, the others parked on its
+        // workspace.
+        let mut specs: Vec<(Phase, usize, Option<ZmpPolygon>, Exit, bool)> = Vec::with_capacity(plan.domains.len() + 1);
         for (i, d) in plan.domains.iter().enumerate() {
             let is_last = i + 1 == plan.domains.len();
             match d.guard {
-                Guard::ChairFzZero => stages.push(Stage {
-                    phase: Phase::Sitting,
-                    domain: i,
-                    ctrl: su(d, None)?,
-                    exit: Exit::ChairUnloaded,
-                    continues: false,
-                }),
-                Guard::ZmpInFeetPolygon => stages.push(Stage {
-                    phase: Phase::Stand1,
-                    domain: i,
-                    ctrl: su(d, None)?,
-                    exit: Exit::ZmpInFeet,
-                    continues: false,
-                }),
+                Guard::ChairFzZero => specs.push((Phase::Sitting, i, None, Exit::ChairUnloaded, false)),
+                Guard::ZmpInFeetPolygon => specs.push((Phase::Stand1, i, None, Exit::ZmpInFeet, false)),
                 Guard::End => {
                     if !is_last {
                         return Err(ControlError::Contacts {
@@ -294,30 +295,34 @@ impl Controller {
                     }
                     let split = d.zmp_polygon == ZmpPolygon::SpBothOpt;
                     if split {
-                        stages.push(Stage {
-                            phase: Phase::Stand1,
-                            domain: i,
-                            ctrl: su(d, Some(ZmpPolygon::SpBothOpt))?,
-                            exit: Exit::ZmpInFeet,
-                            continues: false,
-                        });
+                        specs.push((Phase::Stand1, i, Some(ZmpPolygon::SpBothOpt), Exit::ZmpInFeet, false));
                     }
-                    stages.push(Stage {
-                        phase: Phase::Stand2,
-                        domain: i,
-                        ctrl: su(d, Some(ZmpPolygon::SpFeetOpt))?,
-                        exit: Exit::Phase,
-                        continues: split,
-                    });
+                    specs.push((Phase::Stand2, i, Some(ZmpPolygon::SpFeetOpt), Exit::Phase, split));
                 }
             }
+        }
+        let mut live: Option<DomainController> = None;
+        let mut stages = Vec::with_capacity(specs.len());
+        for &(phase, i, polygon, exit, continues) in &specs {
+            let d = plan.domains.get(i).ok_or(ControlError::NoKnots)?;
+            let part = match live.as_mut() {
+                None => {
+                    live = Some(DomainController::first_stage(model, &d.contacts, |ws| su(ws, d, polygon), ds)?);
+                    None
+                }
+                Some(dc) => Some(dc.park(|ws| su(ws, d, polygon), ds)?),
+            };
+            stages.push(Stage { phase, domain: i, part, exit, continues });
         }
         if stages.last().map(|s| s.exit) != Some(Exit::Phase) {
             return Err(ControlError::Contacts { problem: "the motion's last domain must have guard `end`" });
         }
+        let mut live = live.ok_or(ControlError::NoKnots)?;
         // SP is ours in every configuration: a baseline changes the transient stages only.
         let sp_settings = DomainSettings { contact_constraints: true, soft_outputs: false, ..*ds };
-        let sp = DomainController::sp(model, plan, &target.q, &sp_settings, &settings.sp)?;
+        let sp =
+            live.park(|ws| DomainStage::sp(ws, model, plan, &target.q, &sp_settings, &settings.sp), &sp_settings)?;
+        live.activate();
         let feet = HalfPlanes::from_polygon(plan.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
         let mut joint_limits = [(0.0, 0.0); NU];
         for (j, l) in joint_limits.iter_mut().enumerate() {
@@ -347,7 +352,8 @@ impl Controller {
         Ok(Controller {
             settings: *settings,
             stages,
-            sp,
+            sp: Some(sp),
+            live,
             stage: 0,
             started: false,
             weight,
@@ -400,8 +406,8 @@ impl Controller {
         let degraded = self.watchdog.check(&frame, t)?;
         let (q, qdot) = (&sensors.q, &sensors.qdot);
         if !self.started {
-            if let Some(first) = self.stages.first_mut() {
-                first.ctrl.start(t, q, qdot, self.settings.reanchor)?;
+            if self.stage < self.stages.len() {
+                self.live.start(t, q, qdot, self.settings.reanchor)?;
             }
             self.started = true;
         }
@@ -413,10 +419,11 @@ impl Controller {
         if self.stage < self.stages.len() && self.exit_reached(t, chair) {
             self.advance(t, q, qdot)?;
         }
-        let (dc, phase, domain) = match self.stages.get_mut(self.stage) {
-            Some(s) => (&mut s.ctrl, s.phase, s.domain),
-            None => (&mut self.sp, Phase::Stopping, self.stages.len()),
+        let (phase, domain) = match self.stages.get(self.stage) {
+            Some(s) => (s.phase, s.domain),
+            None => (Phase::Stopping, self.stages.len()),
         };
+        let dc = &mut self.live;
         let t_bez = dc.phase(t).unwrap_or(f64::NAN);
         let ny = dc.ny();
         let (u, zeta) = (&self.command.u, &self.command.zeta);
@@ -465,7 +472,7 @@ impl Controller {
 
     /// The domain controller of the current stage.
     pub fn active(&self) -> &DomainController {
-        self.stages.get(self.stage).map_or(&self.sp, |s| &s.ctrl)
+        &self.live
     }
 
     fn chair_force(&self, s: &Sensors) -> f64 {
@@ -483,7 +490,7 @@ impl Controller {
         let Some(s) = self.stages.get(self.stage) else { return false };
         // t_bez is (t - t0) / T in floating point: a tick at the domain's nominal end may land a
         // rounding error short of 1.
-        let phase = s.ctrl.phase(t).unwrap_or(0.0) + PHASE_TOLERANCE;
+        let phase = self.live.phase(t).unwrap_or(0.0) + PHASE_TOLERANCE;
         match s.exit {
             Exit::ChairUnloaded => chair <= self.settings.chair_share_max * self.weight && phase >= 1.0,
             // The chair-to-stand's stand 1 (the next stage continues its Bezier) ends on the
@@ -502,29 +509,34 @@ impl Controller {
         self.stages.get(self.stage + 1).is_some_and(|s| s.continues)
     }
 
-    /// Moves to the next stage at t: re-anchors (or continues) its Bezier, seeds its last output.
+    /// Moves to the next stage at t: re-anchors (or continues) its Bezier, switches the live
+    /// domain controller to it, seeds its last output. When the re-anchoring fails the stage
+    /// stays (as it was).
     fn advance(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
         let next = self.stage + 1;
         let (u, zeta) = (self.command.u, self.command.zeta);
-        if next < self.stages.len() {
-            let (head, tail) = self.stages.split_at_mut(next);
-            let (Some(prev), Some(new)) = (head.last(), tail.first_mut()) else {
-                return Ok(());
-            };
-            if new.continues {
-                new.ctrl.continue_from(&prev.ctrl)?;
-            } else {
-                new.ctrl.start(t, q, qdot, self.settings.reanchor)?;
-            }
+        let continues = self.stages.get(next).is_some_and(|s| s.continues);
+        let slot = match self.stages.get_mut(next) {
+            Some(s) => &mut s.part,
+            None => &mut self.sp,
+        };
+        let Some(mut part) = slot.take() else { return Ok(()) };
+        let started = if continues {
+            self.live.continue_parked(&mut part)
         } else {
-            self.sp.start(t, q, qdot, self.settings.reanchor)?;
+            self.live.start_parked(&mut part, t, q, qdot, self.settings.reanchor)
+        };
+        if let Err(e) = started {
+            *slot = Some(part);
+            return Err(e);
+        }
+        let (old, switched) = self.live.switch(part, continues);
+        if let Some(s) = self.stages.get_mut(self.stage) {
+            s.part = Some(old);
         }
         self.stage = next;
-        match self.stages.get_mut(next) {
-            Some(s) => s.ctrl.set_last_command(&u, &zeta),
-            None => self.sp.set_last_command(&u, &zeta),
-        }
-        Ok(())
+        self.live.set_last_command(&u, &zeta);
+        switched
     }
 
     fn check(&self, s: &Sensors, t: f64) -> Result<(), ControlError> {

@@ -52,6 +52,17 @@ impl Ldp {
         }
     }
 
+    /// Empties the transform in place for `n` variables and `m` rows, as [`Ldp::new`] makes it.
+    pub(crate) fn reset(&mut self, n: usize, m: usize) {
+        (self.n, self.m) = (n, m);
+        self.lt = [[0.0; MAX_VARS]; MAX_VARS];
+        self.inv_diag = [0.0; MAX_VARS];
+        self.v = [0.0; MAX_VARS];
+        self.rows.iter_mut().for_each(|r| *r = [0.0; MAX_VARS]);
+        self.d = [0.0; MAX_ROWS];
+        self.scale = [0.0; MAX_ROWS];
+    }
+
     /// The symmetric n x n matrix of an upper triangle given row by row (`n (n + 1) / 2` values;
     /// missing ones read as zero).
     pub(crate) fn symmetric(upper: &[f64], n: usize) -> [[f64; MAX_VARS]; MAX_VARS] {

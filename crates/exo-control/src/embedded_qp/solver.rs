@@ -84,14 +84,9 @@ pub struct EmbeddedQp {
 impl EmbeddedQp {
     /// A solver for QPs of `n` variables, `m_eq` equality and `m_in` inequality rows.
     pub fn new(n: usize, m_eq: usize, m_in: usize, settings: &EmbeddedSettings) -> Result<Self, EmbeddedQpError> {
-        if n == 0 || n > MAX_VARS {
-            return Err(EmbeddedQpError::Capacity { what: "n", max: MAX_VARS, got: n });
-        }
-        let m = m_eq.saturating_add(m_in);
-        if m > MAX_ROWS {
-            return Err(EmbeddedQpError::Capacity { what: "rows", max: MAX_ROWS, got: m });
-        }
+        check_capacity(n, m_eq, m_in)?;
         settings.validate()?;
+        let m = m_eq + m_in;
         Ok(EmbeddedQp {
             n,
             m_eq,
@@ -110,6 +105,27 @@ impl EmbeddedQp {
             y: [0.0; MAX_ROWS],
             info: EmbeddedInfo { status: EmbeddedStatus::Unsolved, iterations: 0, objective: f64::NAN },
         })
+    }
+
+    /// Makes this the solver of a new QP of `n` variables, `m_eq` equality and `m_in` inequality
+    /// rows, as [`EmbeddedQp::new`] would build it (no data, no warm start), in place: one
+    /// storage serves QPs of different shapes in turn. On error nothing changes.
+    /// Allocation-free.
+    pub fn reset(&mut self, n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpError> {
+        check_capacity(n, m_eq, m_in)?;
+        (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
+        self.has_data = false;
+        self.p = [[0.0; MAX_VARS]; MAX_VARS];
+        self.q = [0.0; MAX_VARS];
+        self.a.iter_mut().for_each(|r| *r = [0.0; MAX_VARS]);
+        self.b = [0.0; MAX_ROWS];
+        self.ldp.reset(n, m_eq + m_in);
+        self.ws = WorkingSet::new();
+        self.n_warm = 0;
+        self.x = [0.0; MAX_VARS];
+        self.y = [0.0; MAX_ROWS];
+        self.info = EmbeddedInfo { status: EmbeddedStatus::Unsolved, iterations: 0, objective: f64::NAN };
+        Ok(())
     }
 
     /// Replaces every value. The slices are checked (lengths, finiteness) and P factored before
@@ -271,6 +287,18 @@ impl EmbeddedQp {
         let quad: f64 = (0..n).map(|r| x[r] * dot(&self.p[r][..n], x)).sum();
         0.5 * quad + dot(&self.q[..n], x)
     }
+}
+
+/// A QP of `n` variables and `m_eq + m_in` rows fits the capacities.
+fn check_capacity(n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpError> {
+    if n == 0 || n > MAX_VARS {
+        return Err(EmbeddedQpError::Capacity { what: "n", max: MAX_VARS, got: n });
+    }
+    let m = m_eq.saturating_add(m_in);
+    if m > MAX_ROWS {
+        return Err(EmbeddedQpError::Capacity { what: "rows", max: MAX_ROWS, got: m });
+    }
+    Ok(())
 }
 
 /// Length and finiteness of one value slice.

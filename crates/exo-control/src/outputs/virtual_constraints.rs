@@ -1,6 +1,7 @@
 //! Virtual constraints h0(q) = H0 q + sum coef q_i q_j (eq. 29), with J_h and Jdot_h qdot
 //! (eq. 19-20), in fixed-capacity storage.
 
+use alloc::vec::Vec;
 use core::fmt;
 
 use nalgebra::SMatrix;
@@ -35,8 +36,6 @@ struct Term {
     j: u8,
 }
 
-const NO_TERM: Term = Term { coef: 0.0, row: 0, i: 0, j: 0 };
-
 /// The virtual constraints of a domain (eq. 29): ny outputs h0(q) = H0 q + sum over the
 /// quadratic terms of coef q_i q_j.
 ///
@@ -54,8 +53,8 @@ const NO_TERM: Term = Term { coef: 0.0, row: 0, i: 0, j: 0 };
 pub struct VirtualConstraints {
     ny: usize,
     h0: SMatrix<f64, MAX_OUTPUTS, NQ>,
-    terms: [Term; MAX_QUADRATIC_TERMS],
-    n_terms: usize,
+    /// The quadratic terms, merged (at most [`MAX_QUADRATIC_TERMS`]).
+    terms: Vec<Term>,
 }
 
 impl fmt::Debug for VirtualConstraints {
@@ -63,7 +62,7 @@ impl fmt::Debug for VirtualConstraints {
         f.debug_struct("VirtualConstraints")
             .field("ny", &self.ny)
             .field("h0", &self.h0.rows(0, self.ny))
-            .field("quadratic", &&self.terms[..self.n_terms])
+            .field("quadratic", &self.terms.as_slice())
             .finish()
     }
 }
@@ -71,13 +70,14 @@ impl fmt::Debug for VirtualConstraints {
 impl VirtualConstraints {
     /// Virtual constraints from the rows of H0 (ny rows of 18, 1 <= ny <= [`MAX_OUTPUTS`]) and
     /// a list of quadratic terms. Terms on the same product (`(row, i, j)` or `(row, j, i)`)
-    /// are summed and exact zeros dropped. Allocation-free.
+    /// are summed and exact zeros dropped. Allocates the terms (exactly as many as kept).
     pub fn new(h0: &[[f64; NQ]], quadratic: &[QuadraticTerm]) -> Result<Self, OutputError> {
         let ny = h0.len();
         if ny == 0 || ny > MAX_OUTPUTS {
             return Err(OutputError::OutputCount { got: ny });
         }
-        let mut vc = VirtualConstraints { ny, h0: SMatrix::zeros(), terms: [NO_TERM; MAX_QUADRATIC_TERMS], n_terms: 0 };
+        let capacity = quadratic.len().min(MAX_QUADRATIC_TERMS);
+        let mut vc = VirtualConstraints { ny, h0: SMatrix::zeros(), terms: Vec::with_capacity(capacity) };
         for (r, row) in h0.iter().enumerate() {
             if row.iter().any(|v| !v.is_finite()) {
                 return Err(OutputError::NonFinite { arg: "h0", index: r });
@@ -98,28 +98,16 @@ impl VirtualConstraints {
             // Indices below 18 and 6 fit in u8.
             let (i, j) = (t.i.min(t.j) as u8, t.i.max(t.j) as u8);
             let row = t.row as u8;
-            let used = &mut vc.terms[..vc.n_terms];
-            match used.iter_mut().find(|s| s.row == row && s.i == i && s.j == j) {
+            let used = vc.terms.len();
+            match vc.terms.iter_mut().find(|s| s.row == row && s.i == i && s.j == j) {
                 Some(s) => s.coef += t.coef,
-                None if vc.n_terms == MAX_QUADRATIC_TERMS => {
-                    return Err(OutputError::TooManyTerms { got: vc.n_terms + 1 })
-                }
-                None => {
-                    vc.terms[vc.n_terms] = Term { coef: t.coef, row, i, j };
-                    vc.n_terms += 1;
-                }
+                None if used == MAX_QUADRATIC_TERMS => return Err(OutputError::TooManyTerms { got: used + 1 }),
+                None => vc.terms.push(Term { coef: t.coef, row, i, j }),
             }
         }
         // Drop the terms that cancelled (or were given as zero).
-        let mut kept = 0;
-        for k in 0..vc.n_terms {
-            if vc.terms[k].coef != 0.0 {
-                vc.terms[kept] = vc.terms[k];
-                kept += 1;
-            }
-        }
-        vc.terms[kept..vc.n_terms].fill(NO_TERM);
-        vc.n_terms = kept;
+        vc.terms.retain(|t| t.coef != 0.0);
+        vc.terms.shrink_to_fit();
         Ok(vc)
     }
 
@@ -135,12 +123,7 @@ impl VirtualConstraints {
 
     /// The quadratic terms as stored: merged, `i <= j`, no zeros.
     pub fn quadratic_terms(&self) -> impl ExactSizeIterator<Item = QuadraticTerm> + '_ {
-        self.terms[..self.n_terms].iter().map(|t| QuadraticTerm {
-            row: t.row as usize,
-            i: t.i as usize,
-            j: t.j as usize,
-            coef: t.coef,
-        })
+        self.terms.iter().map(|t| QuadraticTerm { row: t.row as usize, i: t.i as usize, j: t.j as usize, coef: t.coef })
     }
 
     /// Evaluates h0(q), J_h(q), Jdot_h(q, qdot) qdot and J_h qdot into `out` (eq. 19-20).
@@ -158,7 +141,7 @@ impl VirtualConstraints {
             }
             out.h[r] = h;
         }
-        for t in &self.terms[..self.n_terms] {
+        for t in &self.terms {
             let (r, i, j, c) = (t.row as usize, t.i as usize, t.j as usize, t.coef);
             out.h[r] += c * q[i] * q[j];
             out.jacobian[(r, i)] += c * q[j];

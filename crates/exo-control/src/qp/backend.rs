@@ -4,7 +4,6 @@
 //! scattered into its dense storage (P's upper triangle, A row-major), zeros off the pattern.
 
 use alloc::boxed::Box;
-use alloc::vec;
 use alloc::vec::Vec;
 
 #[cfg(feature = "std")]
@@ -14,7 +13,7 @@ use super::error::QpError;
 use super::pattern::QpPattern;
 use super::settings::QpSettings;
 use super::status::QpStatus;
-use crate::embedded_qp::{EmbeddedQp, EmbeddedQpData, EmbeddedQpError, EmbeddedSettings};
+use crate::embedded_qp::{EmbeddedQp, EmbeddedQpData, EmbeddedQpError, EmbeddedSettings, MAX_ACTIVE};
 
 /// Which solver a controller's QPs run on: a setting of std builds (Clarabel by default);
 /// without std the embedded solver is the only one.
@@ -53,10 +52,20 @@ enum Inner {
     Embedded(Box<Dense>),
 }
 
+/// The rows a solve of the embedded solver starts from ([`QpSolver::warm_start`]).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct WarmStart {
+    rows: [usize; MAX_ACTIVE],
+    n: usize,
+}
+
 /// The embedded solver with the pattern's scatter into its dense storage.
 struct Dense {
     qp: EmbeddedQp,
-    pattern: QpPattern,
+    /// Per value of P, A_eq and A_in (the pattern's order), its index in `p`, `a_eq`, `a_in`.
+    at_p: Vec<u16>,
+    at_a_eq: Vec<u16>,
+    at_a_in: Vec<u16>,
     p: Vec<f64>,
     a_eq: Vec<f64>,
     a_in: Vec<f64>,
@@ -83,12 +92,16 @@ impl QpSolver {
                 let qp = EmbeddedQp::new(n, m_eq, m_in, &EmbeddedSettings::default()).map_err(embedded_err)?;
                 let mut d = Box::new(Dense {
                     qp,
-                    pattern: pattern.clone(),
-                    p: vec![0.0; n * (n + 1) / 2],
-                    a_eq: vec![0.0; m_eq * n],
-                    a_in: vec![0.0; m_in * n],
+                    at_p: Vec::new(),
+                    at_a_eq: Vec::new(),
+                    at_a_in: Vec::new(),
+                    p: Vec::new(),
+                    a_eq: Vec::new(),
+                    a_in: Vec::new(),
                     singular: false,
                 });
+                d.reserve(pattern);
+                d.scatter_of(pattern);
                 d.update(data)?;
                 Inner::Embedded(d)
             }
@@ -127,6 +140,60 @@ impl QpSolver {
         }
     }
 
+    /// Makes room for a later [`QpSolver::retarget`] to `pattern` (allocates: for the set-up).
+    /// Only the embedded backend retargets; Clarabel keeps one solver a pattern.
+    pub(crate) fn reserve(&mut self, pattern: &QpPattern) {
+        if let Inner::Embedded(d) = &mut self.inner {
+            d.reserve(pattern);
+        }
+    }
+
+    /// Makes this the solver of a QP of pattern `pattern`, as [`QpSolver::new`] would build it
+    /// but without values (the next [`QpSolver::update`] gives them), in the old one's storage.
+    /// Embedded backend only, within what [`QpSolver::reserve`] made room for: allocation-free.
+    /// On error nothing changes.
+    pub(crate) fn retarget(&mut self, pattern: &QpPattern) -> Result<(), QpError> {
+        let d = match &mut self.inner {
+            Inner::Embedded(d) => d,
+            #[cfg(feature = "std")]
+            Inner::Clarabel(_) => return Err(QpError::BadSetting { field: "qp: only the embedded backend retargets" }),
+        };
+        let (n, m_eq, m_in) = (pattern.n(), pattern.m_eq(), pattern.m_in());
+        let room = pattern.p.len() <= d.at_p.capacity()
+            && pattern.a_eq.len() <= d.at_a_eq.capacity()
+            && pattern.a_in.len() <= d.at_a_in.capacity()
+            && n * (n + 1) / 2 <= d.p.capacity()
+            && m_eq * n <= d.a_eq.capacity()
+            && m_in * n <= d.a_in.capacity();
+        if !room {
+            return Err(QpError::BadSetting { field: "qp: retarget beyond the reserved pattern" });
+        }
+        d.qp.reset(n, m_eq, m_in).map_err(embedded_err)?;
+        d.scatter_of(pattern);
+        d.singular = false;
+        Ok(())
+    }
+
+    /// The inequality rows the next solve starts from (embedded backend; empty on Clarabel,
+    /// which starts cold).
+    pub(crate) fn warm_start(&self) -> WarmStart {
+        let mut w = WarmStart::default();
+        if let Inner::Embedded(d) = &self.inner {
+            let rows = d.qp.warm_start();
+            w.n = rows.len().min(MAX_ACTIVE);
+            w.rows[..w.n].copy_from_slice(&rows[..w.n]);
+        }
+        w
+    }
+
+    /// Sets the rows the next solve starts from, as [`QpSolver::warm_start`] gave them
+    /// (embedded backend; nothing on Clarabel).
+    pub(crate) fn set_warm_start(&mut self, warm: &WarmStart) {
+        if let Inner::Embedded(d) = &mut self.inner {
+            d.qp.set_warm_start(&warm.rows[..warm.n.min(MAX_ACTIVE)]);
+        }
+    }
+
     /// The backend.
     pub fn backend(&self) -> QpBackend {
         match self.inner {
@@ -138,17 +205,51 @@ impl QpSolver {
 }
 
 impl Dense {
+    /// Room for `pattern`'s scatter (allocates: for the set-up).
+    fn reserve(&mut self, pattern: &QpPattern) {
+        let n = pattern.n();
+        let grow = |v: &mut Vec<u16>, len: usize| v.reserve(len.saturating_sub(v.len()));
+        grow(&mut self.at_p, pattern.p.len());
+        grow(&mut self.at_a_eq, pattern.a_eq.len());
+        grow(&mut self.at_a_in, pattern.a_in.len());
+        let dense = |v: &mut Vec<f64>, len: usize| v.reserve(len.saturating_sub(v.len()));
+        dense(&mut self.p, n * (n + 1) / 2);
+        dense(&mut self.a_eq, pattern.m_eq() * n);
+        dense(&mut self.a_in, pattern.m_in() * n);
+    }
+
+    /// The scatter of `pattern` into zeroed dense storage (allocation-free within the room
+    /// [`Dense::reserve`] made). An index past `u16` becomes one past the storage: dropped, as
+    /// an entry out of range is.
+    fn scatter_of(&mut self, pattern: &QpPattern) {
+        let n = pattern.n();
+        let at = |k: usize| u16::try_from(k).unwrap_or(u16::MAX);
+        self.at_p.clear();
+        // P's upper triangle, row by row: entry (r, c), c >= r, at r n - r (r - 1) / 2 + c - r.
+        self.at_p.extend(pattern.p.iter().map(|&(r, c)| at(r * n - r * r.saturating_sub(1) / 2 + c - r)));
+        self.at_a_eq.clear();
+        self.at_a_eq.extend(pattern.a_eq.iter().map(|&(r, c)| at(r * n + c)));
+        self.at_a_in.clear();
+        self.at_a_in.extend(pattern.a_in.iter().map(|&(r, c)| at(r * n + c)));
+        let zeros = |v: &mut Vec<f64>, len: usize| {
+            v.clear();
+            v.resize(len, 0.0);
+        };
+        zeros(&mut self.p, n * (n + 1) / 2);
+        zeros(&mut self.a_eq, pattern.m_eq() * n);
+        zeros(&mut self.a_in, pattern.m_in() * n);
+    }
+
     /// Scatters `data` into the dense storage and hands it to the solver.
     fn update(&mut self, data: &QpData<'_>) -> Result<(), QpError> {
-        let pat = &self.pattern;
-        let n = pat.n();
+        let (n, m_eq, m_in) = (self.qp.n(), self.qp.m_eq(), self.qp.m_in());
         let checks = [
-            ("p", data.p, pat.p.len()),
+            ("p", data.p, self.at_p.len()),
             ("q", data.q, n),
-            ("a_eq", data.a_eq, pat.a_eq.len()),
-            ("b_eq", data.b_eq, pat.m_eq()),
-            ("a_in", data.a_in, pat.a_in.len()),
-            ("b_in", data.b_in, pat.m_in()),
+            ("a_eq", data.a_eq, self.at_a_eq.len()),
+            ("b_eq", data.b_eq, m_eq),
+            ("a_in", data.a_in, self.at_a_in.len()),
+            ("b_in", data.b_in, m_in),
         ];
         for (arg, values, expected) in checks {
             if values.len() != expected {
@@ -158,14 +259,9 @@ impl Dense {
                 return Err(QpError::NonFinite { arg, index, value });
             }
         }
-        // P's upper triangle, row by row: entry (r, c), c >= r, at r n - r (r - 1) / 2 + c - r.
-        for (&(r, c), &v) in pat.p.iter().zip(data.p) {
-            if let Some(x) = self.p.get_mut(r * n - r * r.saturating_sub(1) / 2 + c - r) {
-                *x = v;
-            }
-        }
-        scatter(&mut self.a_eq, &pat.a_eq, data.a_eq, n);
-        scatter(&mut self.a_in, &pat.a_in, data.a_in, n);
+        scatter(&mut self.p, &self.at_p, data.p);
+        scatter(&mut self.a_eq, &self.at_a_eq, data.a_eq);
+        scatter(&mut self.a_in, &self.at_a_in, data.a_in);
         let dense = EmbeddedQpData {
             p: &self.p,
             q: data.q,
@@ -190,10 +286,10 @@ impl Dense {
     }
 }
 
-/// Writes `values` at the row-major positions of `entries` in the n-column `dense`.
-fn scatter(dense: &mut [f64], entries: &[(usize, usize)], values: &[f64], n: usize) {
-    for (&(r, c), &v) in entries.iter().zip(values) {
-        if let Some(x) = dense.get_mut(r * n + c) {
+/// Writes `values` at the positions `at` of `dense` (positions out of range are dropped).
+fn scatter(dense: &mut [f64], at: &[u16], values: &[f64]) {
+    for (&k, &v) in at.iter().zip(values) {
+        if let Some(x) = dense.get_mut(usize::from(k)) {
             *x = v;
         }
     }

@@ -76,6 +76,16 @@ impl QpPattern {
         (0..rows).flat_map(|r| (0..cols).map(move |c| (r, c))).collect()
     }
 
+    /// Makes room for `other`'s entries (allocates: for a set-up that later refills this
+    /// pattern in place).
+    pub(crate) fn reserve_for(&mut self, other: &QpPattern) {
+        for (v, len) in
+            [(&mut self.p, other.p.len()), (&mut self.a_eq, other.a_eq.len()), (&mut self.a_in, other.a_in.len())]
+        {
+            v.reserve(len.saturating_sub(v.len()));
+        }
+    }
+
     /// Number of variables.
     pub fn n(&self) -> usize {
         self.n

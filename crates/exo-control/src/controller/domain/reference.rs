@@ -26,14 +26,14 @@ pub(super) struct Feedforward {
 }
 
 /// What the outputs are regulated to.
-// NOTE: the virtual constraints' fixed-capacity storage makes the SU variant large; boxing it
-// would need the heap after construction, which the real-time core does without.
+// NOTE: H0 and the Bezier's fixed-capacity storage make the SU variant larger than SP's (2 kB);
+// not worth a box of its own (a stage is one allocation already).
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub(super) enum Reference {
     /// SU: the outputs (the motion's virtual constraints, or a literature set) against the
-    /// Bezier, with the knots' feedforward; `data` for the outputs' CoM rows.
-    Bezier { outputs: OutputSet, data: Data, bezier: BezierOutputs, feedforward: Vec<Feedforward> },
+    /// Bezier, with the knots' feedforward.
+    Bezier { outputs: OutputSet, bezier: BezierOutputs, feedforward: Vec<Feedforward> },
     /// SP: the set-point outputs held at `target`.
     SetPoint(SetPoint),
 }
@@ -41,7 +41,6 @@ pub(super) enum Reference {
 /// SP's set point, its knee integral and the joint bounds it keeps.
 #[derive(Debug, Clone)]
 pub(super) struct SetPoint {
-    data: Data,
     target: [f64; MAX_OUTPUTS],
     sp: SpSettings,
     integral: f64,
@@ -58,19 +57,18 @@ pub(super) struct JointBounds<'a> {
 }
 
 impl Reference {
-    /// SU on `outputs` against `bezier`, the feedforward from `knots` (on `model`).
-    pub fn bezier(model: &Model, outputs: OutputSet, bezier: BezierOutputs, knots: &[PlanKnot]) -> Self {
+    /// SU on `outputs` against `bezier`, the feedforward from `knots`.
+    pub fn bezier(outputs: OutputSet, bezier: BezierOutputs, knots: &[PlanKnot]) -> Self {
         let feedforward = knots.iter().map(|k| Feedforward { t: k.t, u: k.u, zeta: k.zeta_torso }).collect();
-        Reference::Bezier { outputs, data: Data::new(model), bezier, feedforward }
+        Reference::Bezier { outputs, bezier, feedforward }
     }
 
     /// SP holding eq. 35's outputs at their values in `target_q` (18) on `model`, the joints in
-    /// the model's limits.
-    pub fn set_point(model: &Model, target_q: &[f64], sp: &SpSettings) -> Result<Self, ControlError> {
+    /// the model's limits (`data`: a workspace of `model`).
+    pub fn set_point(model: &Model, data: &mut Data, target_q: &[f64], sp: &SpSettings) -> Result<Self, ControlError> {
         OutputSet::SetPoint.check_model(model)?;
-        let mut data = Data::new(model);
         let mut terms = OutputTerms::new();
-        OutputSet::SetPoint.evaluate(model, &mut data, target_q, &[0.0; NV], &mut terms)?;
+        OutputSet::SetPoint.evaluate(model, data, target_q, &[0.0; NV], &mut terms)?;
         let mut target = [0.0; MAX_OUTPUTS];
         target.copy_from_slice(terms.h());
         let (mut q_lo, mut q_hi) = ([0.0; NU], [0.0; NU]);
@@ -81,7 +79,7 @@ impl Reference {
             }
             (q_lo[j], q_hi[j]) = (l.lower, l.upper);
         }
-        Ok(Reference::SetPoint(SetPoint { data, target, sp: *sp, integral: 0.0, t_prev: None, q_lo, q_hi }))
+        Ok(Reference::SetPoint(SetPoint { target, sp: *sp, integral: 0.0, t_prev: None, q_lo, q_hi }))
     }
 
     /// Number of outputs ny.
@@ -92,10 +90,13 @@ impl Reference {
         }
     }
 
-    /// The outputs at (q, qdot) into `terms` and what they should be at `t` into `desired`.
+    /// The outputs at (q, qdot) into `terms` (`data`: the workspace of `model`) and what they
+    /// should be at `t` into `desired`.
+    #[allow(clippy::too_many_arguments)]
     pub fn evaluate(
         &mut self,
         model: &Model,
+        data: &mut Data,
         t: f64,
         q: &[f64],
         qdot: &[f64],
@@ -103,12 +104,12 @@ impl Reference {
         desired: &mut DesiredOutputs,
     ) -> Result<(), ControlError> {
         match self {
-            Reference::Bezier { outputs, data, bezier, .. } => {
+            Reference::Bezier { outputs, bezier, .. } => {
                 outputs.evaluate(model, data, q, qdot, terms)?;
                 bezier.evaluate(t, desired)?;
             }
             Reference::SetPoint(sp) => {
-                OutputSet::SetPoint.evaluate(model, &mut sp.data, q, qdot, terms)?;
+                OutputSet::SetPoint.evaluate(model, data, q, qdot, terms)?;
                 desired.set_constant(&sp.target)?;
             }
         }
@@ -165,10 +166,12 @@ impl Reference {
     }
 
     /// SU: re-anchors the Bezier at `t0` on the state (q, qdot) (Appendix D; `terms` is scratch
-    /// for the outputs there); SP: clears the integral.
+    /// for the outputs there, `data` the workspace of `model`); SP: clears the integral.
+    #[allow(clippy::too_many_arguments)]
     pub fn start(
         &mut self,
         model: &Model,
+        data: &mut Data,
         t0: f64,
         q: &[f64],
         qdot: &[f64],
@@ -176,7 +179,7 @@ impl Reference {
         terms: &mut OutputTerms,
     ) -> Result<(), ControlError> {
         match self {
-            Reference::Bezier { outputs, data, bezier, .. } => {
+            Reference::Bezier { outputs, bezier, .. } => {
                 outputs.evaluate(model, data, q, qdot, terms)?;
                 bezier.reanchor_to(t0, terms, mode)?;
             }
