@@ -42,6 +42,7 @@
 //! while the sitting guard relies on it; that one degrades the guard instead of stopping).
 #![deny(clippy::indexing_slicing)]
 
+use alloc::boxed::Box;
 use alloc::vec::Vec;
 
 use exo_dynamics::Model;

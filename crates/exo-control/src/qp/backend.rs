@@ -143,8 +143,10 @@ impl QpSolver {
     /// Makes room for a later [`QpSolver::retarget`] to `pattern` (allocates: for the set-up).
     /// Only the embedded backend retargets; Clarabel keeps one solver a pattern.
     pub(crate) fn reserve(&mut self, pattern: &QpPattern) {
-        if let Inner::Embedded(d) = &mut self.inner {
-            d.reserve(pattern);
+        match &mut self.inner {
+            #[cfg(feature = "std")]
+            Inner::Clarabel(_) => {}
+            Inner::Embedded(d) => d.reserve(pattern),
         }
     }
 
@@ -153,35 +155,26 @@ impl QpSolver {
     /// Embedded backend only, within what [`QpSolver::reserve`] made room for: allocation-free.
     /// On error nothing changes.
     pub(crate) fn retarget(&mut self, pattern: &QpPattern) -> Result<(), QpError> {
-        let d = match &mut self.inner {
-            Inner::Embedded(d) => d,
+        match &mut self.inner {
             #[cfg(feature = "std")]
-            Inner::Clarabel(_) => return Err(QpError::BadSetting { field: "qp: only the embedded backend retargets" }),
-        };
-        let (n, m_eq, m_in) = (pattern.n(), pattern.m_eq(), pattern.m_in());
-        let room = pattern.p.len() <= d.at_p.capacity()
-            && pattern.a_eq.len() <= d.at_a_eq.capacity()
-            && pattern.a_in.len() <= d.at_a_in.capacity()
-            && n * (n + 1) / 2 <= d.p.capacity()
-            && m_eq * n <= d.a_eq.capacity()
-            && m_in * n <= d.a_in.capacity();
-        if !room {
-            return Err(QpError::BadSetting { field: "qp: retarget beyond the reserved pattern" });
+            Inner::Clarabel(_) => Err(QpError::BadSetting { field: "qp: only the embedded backend retargets" }),
+            Inner::Embedded(d) => d.retarget(pattern),
         }
-        d.qp.reset(n, m_eq, m_in).map_err(embedded_err)?;
-        d.scatter_of(pattern);
-        d.singular = false;
-        Ok(())
     }
 
     /// The inequality rows the next solve starts from (embedded backend; empty on Clarabel,
     /// which starts cold).
     pub(crate) fn warm_start(&self) -> WarmStart {
         let mut w = WarmStart::default();
-        if let Inner::Embedded(d) = &self.inner {
-            let rows = d.qp.warm_start();
-            w.n = rows.len().min(MAX_ACTIVE);
-            w.rows[..w.n].copy_from_slice(&rows[..w.n]);
+        match &self.inner {
+            #[cfg(feature = "std")]
+            Inner::Clarabel(_) => {}
+            Inner::Embedded(d) => {
+                for (slot, &r) in w.rows.iter_mut().zip(d.qp.warm_start()) {
+                    *slot = r;
+                    w.n += 1;
+                }
+            }
         }
         w
     }
@@ -189,8 +182,10 @@ impl QpSolver {
     /// Sets the rows the next solve starts from, as [`QpSolver::warm_start`] gave them
     /// (embedded backend; nothing on Clarabel).
     pub(crate) fn set_warm_start(&mut self, warm: &WarmStart) {
-        if let Inner::Embedded(d) = &mut self.inner {
-            d.qp.set_warm_start(&warm.rows[..warm.n.min(MAX_ACTIVE)]);
+        match &mut self.inner {
+            #[cfg(feature = "std")]
+            Inner::Clarabel(_) => {}
+            Inner::Embedded(d) => d.qp.set_warm_start(warm.rows.get(..warm.n).unwrap_or(&[])),
         }
     }
 
@@ -238,6 +233,24 @@ impl Dense {
         zeros(&mut self.p, n * (n + 1) / 2);
         zeros(&mut self.a_eq, pattern.m_eq() * n);
         zeros(&mut self.a_in, pattern.m_in() * n);
+    }
+
+    /// [`QpSolver::retarget`] of the embedded backend.
+    fn retarget(&mut self, pattern: &QpPattern) -> Result<(), QpError> {
+        let (n, m_eq, m_in) = (pattern.n(), pattern.m_eq(), pattern.m_in());
+        let room = pattern.p.len() <= self.at_p.capacity()
+            && pattern.a_eq.len() <= self.at_a_eq.capacity()
+            && pattern.a_in.len() <= self.at_a_in.capacity()
+            && n * (n + 1) / 2 <= self.p.capacity()
+            && m_eq * n <= self.a_eq.capacity()
+            && m_in * n <= self.a_in.capacity();
+        if !room {
+            return Err(QpError::BadSetting { field: "qp: retarget beyond the reserved pattern" });
+        }
+        self.qp.reset(n, m_eq, m_in).map_err(embedded_err)?;
+        self.scatter_of(pattern);
+        self.singular = false;
+        Ok(())
     }
 
     /// Scatters `data` into the dense storage and hands it to the solver.
