@@ -278,11 +278,11 @@ size_t exo_controller_align(void);
 // motion) and builds the model, the base estimator and the hybrid controller, with the
 // default settings on the embedded QP solver. This is the one call that allocates: the
 // controller's workspaces come from the global allocator (the system's in a host build,
-// `exo_platform_alloc` in a firmware build; for the chair-to-stand motion 1.0 MB kept, 1.7 MB
+// `exo_platform_alloc` in a firmware build; for the chair-to-stand motion 258 kB kept, 769 kB
 // allocated in all, which a bump arena that never frees must hold); only the top-level
 // structure is in `ctrl`. Call it before the control loop starts, not in an ISR, on a deep
-// stack: the construction holds the controller's parts by value (on x86-64 it needs about
-// 0.7 MB of stack).
+// stack: the construction holds the controller's parts by value (the controller's own
+// construction took 171 kB of stack on a Cortex-M7).
 //
 // Returns `EXO_OK`, `EXO_ERR_NULL_POINTER`, `EXO_ERR_MISALIGNED`, `EXO_ERR_BUFFER_TOO_SMALL`,
 // `EXO_ERR_BAD_ARGUMENT` (deadline), `EXO_ERR_IMAGE_*`, `EXO_ERR_MODEL_SECTION`,
@@ -301,7 +301,7 @@ exo_status exo_init(exo_controller *ctrl,
 
 // One control tick at time `t` (s, the controller's clock; the first tick starts the motion)
 // on the sensor frame `frame`; the command goes to `out`. Allocation-free and bounded: call
-// it from the control ISR, whose stack must hold a tick's (on x86-64 about 44 kB).
+// it from the control ISR, whose stack must hold a tick's (35 kB on the Cortex-M7 of `scripts/pil`).
 //
 // `last_tick_s` is how long the previous `exo_step` took by the caller's timer (s; 0 if not
 // measured, e.g. at the first tick). If it exceeds the deadline given to `exo_init`, this

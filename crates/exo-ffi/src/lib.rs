@@ -27,14 +27,14 @@
 //!
 //! # Memory
 //! - The caller's buffer holds the top-level structure only: `exo_controller_size()` bytes
-//!   (61 624 on x86-64 with exo-control's std, 57 128 without; 55 800 on thumbv7em), at most
-//!   [`EXO_CONTROLLER_SIZE_MAX`] on every build (a compile-time check).
+//!   (8 560 on x86-64), at most [`EXO_CONTROLLER_SIZE_MAX`] on every build (a compile-time
+//!   check).
 //! - `exo_init` allocates the controller's workspaces through the global allocator: for the
-//!   chair-to-stand motion 922 allocations, 1 687 197 bytes in all, 994 120 kept
+//!   chair-to-stand motion 547 allocations, 769 090 bytes in all, 257 856 kept
 //!   (tests/allocations.rs, x86-64); `exo_drop` frees all of them. `exo_step` allocates nothing
 //!   on any path, refusals included (the same test counts).
-//! - Stack (x86-64, measured with threads of given stack sizes): `exo_init` about 0.7 MB, of
-//!   which `Controller::new` about 0.6 MB; a tick about 44 kB.
+//! - Stack: the controller's construction took 171 kB and a tick 35 kB on the Cortex-M7 of
+//!   `scripts/pil` (docs/firmware.md); `exo_init` adds its own frames to the first.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::indexing_slicing))]

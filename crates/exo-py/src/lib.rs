@@ -14,10 +14,10 @@
 
 mod animation;
 mod arrays;
+mod campaign;
 mod controller;
 mod data;
 mod errors;
-mod campaign;
 mod image;
 mod model;
 mod motion;

@@ -26,8 +26,8 @@ pub mod wilson;
 
 pub use case::{run_seed, Case, DrawError};
 pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
-pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
 pub use files::{campaign, CampaignFilesError};
+pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
 pub use outcome::Outcome;
 pub use runner::{outcome_counts, run, Campaign, CampaignError, CampaignOptions, JOURNAL_FILE};
 pub use summary::CampaignSummary;

@@ -10,10 +10,10 @@ use core::sync::atomic::{AtomicUsize, Ordering};
 use embedded_alloc::LlffHeap;
 
 /// The arena's bytes: what construction needs with room to spare. Measured (result.json's
-/// `ram.heap_high_water_bytes`): 1 014 756 bytes for chair-to-stand (the plan the image unpacks
+/// `ram.heap_high_water_bytes`): 282 364 bytes for chair-to-stand (the plan the image unpacks
 /// into while the controller is built on it, then the controller, boxed; exo-control's lib.rs,
-/// "Allocation"); chair-to-crouch-to-stand's takes 8 % more.
-pub const ARENA_BYTES: usize = 1280 * 1024;
+/// "Allocation"); the crouch's plan is 15 kB larger.
+pub const ARENA_BYTES: usize = 320 * 1024;
 
 /// The byte the arena is painted with.
 const PAINT: u8 = 0xa5;
