@@ -90,11 +90,14 @@ fn success_table(md: &mut String, rows: &[Row]) {
     md.push('\n');
 }
 
+/// A numeric factor's value in a row.
+type Factor = fn(&Row) -> f64;
+
 /// Each factor's runs split at its median (numbers) or by value (words): their outcomes.
 fn by_factor(md: &mut String, rows: &[Row]) {
     md.push_str("## Outcomes by factor\n\nEach factor's runs split at its median, or by its value; the share of each outcome.\n\n");
     md.push_str("| factor | runs | success | stood | halted | fell | error |\n| --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
-    let numeric: [(&str, fn(&Row) -> f64); 10] = [
+    let numeric: [(&str, Factor); 10] = [
         ("user_mass_kg", |r| r.case.user_mass_kg),
         ("user_height_m", |r| r.case.user_height_m),
         ("chair_height_m", |r| r.case.chair_height_m),
