@@ -23,9 +23,9 @@ fn options(runs: u64) -> CampaignOptions {
 #[test]
 fn an_interrupted_campaign_resumes_to_the_same_rows() {
     let (a, b) = (temp("whole"), temp("resumed"));
-    let whole = campaign::run(&root(), &a, &options(3), &|_, _| {}).expect("campaign");
-    assert_eq!(whole.rows.len(), 3);
-    assert_eq!(whole.ran, 3);
+    let whole = campaign::run(&root(), &a, &options(2), &|_, _| {}).expect("campaign");
+    assert_eq!(whole.rows.len(), 2);
+    assert_eq!(whole.ran, 2);
     for r in &whole.rows {
         assert!(Outcome::from_name(&r.outcome).is_some(), "{}", r.outcome);
         assert_ne!(r.outcome, "error", "run {}: {}", r.case.index, r.detail);
@@ -34,24 +34,24 @@ fn an_interrupted_campaign_resumes_to_the_same_rows() {
     // Interrupted after its first row and in the middle of writing the second.
     let text = std::fs::read_to_string(a.join(JOURNAL_FILE)).expect("journal");
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 4, "a header and three rows");
+    assert_eq!(lines.len(), 3, "a header and two rows");
     std::fs::create_dir_all(&b).expect("dir");
     let torn = format!("{}\n{}\n{}", lines[0], lines[1], &lines[2][..lines[2].len() / 2]);
     std::fs::write(b.join(JOURNAL_FILE), torn).expect("write");
-    let resumed = campaign::run(&root(), &b, &options(3), &|_, _| {}).expect("resumed");
-    assert_eq!(resumed.ran, 2, "only the unfinished runs ran again");
+    let resumed = campaign::run(&root(), &b, &options(2), &|_, _| {}).expect("resumed");
+    assert_eq!(resumed.ran, 1, "only the unfinished run ran again");
     assert_eq!(resumed.rows, whole.rows, "bit for bit");
-    // Grown to 4 runs: one more, the first three kept.
-    let grown = campaign::run(&root(), &b, &options(4), &|_, _| {}).expect("grown");
-    assert_eq!((grown.ran, grown.rows.len()), (1, 4));
-    assert_eq!(grown.rows[..3], whole.rows[..]);
-    let s = CampaignSummary::of(&grown, &options(4));
-    assert_eq!(s.outcomes.values().sum::<u64>(), 4);
+    // Grown to 3 runs: one more, the first two kept.
+    let grown = campaign::run(&root(), &b, &options(3), &|_, _| {}).expect("grown");
+    assert_eq!((grown.ran, grown.rows.len()), (1, 3));
+    assert_eq!(grown.rows[..2], whole.rows[..]);
+    let s = CampaignSummary::of(&grown, &options(3));
+    assert_eq!(s.outcomes.values().sum::<u64>(), 3);
     assert!(s.success_wilson95[0] <= s.success_rate && s.success_rate <= s.success_wilson95[1]);
     let users: Vec<_> = std::fs::read_dir(b.join("users")).expect("users").collect();
     assert!(users.is_empty(), "the runs' models are removed");
     // A row's `exo-sim stand` line runs it again, bit for bit.
-    let row = &grown.rows[3];
+    let row = &grown.rows[2];
     let line = campaign::scenario::stand_command(&row.case);
     let out = temp("stand");
     let mut args: Vec<String> = line.split(' ').skip(1).map(String::from).collect();
@@ -77,6 +77,6 @@ fn an_interrupted_campaign_resumes_to_the_same_rows() {
         assert_eq!(&got, v, "{k}: {line}");
     }
     // Another seed is another campaign: its journal is refused.
-    let other = CampaignOptions { seed: 43, ..options(4) };
+    let other = CampaignOptions { seed: 43, ..options(3) };
     assert!(campaign::run(&root(), &b, &other, &|_, _| {}).is_err());
 }

@@ -1,0 +1,6 @@
+//! The Monte-Carlo campaign (`exo_sim::campaign`), one test binary: the config and the draws,
+//! the journal, a small campaign run, resumed and re-run by its stand lines.
+
+mod config;
+mod journal;
+mod run;
