@@ -257,7 +257,7 @@ fn stand(args: StandArgs) -> Result<bool, String> {
             std::fs::write(&urdf, text).map_err(|e| format!("{}: {e}", urdf.display()))?;
             let fitted = args
                 .controller_user
-                .unwrap_or_else(|| exo_sim::campaign::scenario::nearest_user(mass_kg, height_m).into());
+                .unwrap_or_else(|| exo_sim::campaign::scenario::nearest_user(&params, mass_kg, height_m));
             (UserChoice::Path(urdf), Some(fitted))
         }
         _ => (args.user, args.controller_user),

@@ -92,6 +92,8 @@ fn success_table(md: &mut String, rows: &[Row]) {
 
 /// A numeric factor's value in a row.
 type Factor = fn(&Row) -> f64;
+/// A word factor's value in a row.
+type Word = fn(&Row) -> String;
 
 /// Each factor's runs split at its median (numbers) or by value (words): their outcomes.
 fn by_factor(md: &mut String, rows: &[Row]) {
@@ -130,11 +132,9 @@ fn by_factor(md: &mut String, rows: &[Row]) {
             outcome_row(md, name, &format!(">= {median:.3}"), &high);
         }
     }
-    for (name, value) in [("plan.controller_user", None), ("plant", Some(()))] {
-        let key = |r: &Row| match value {
-            None => r.metrics.get(name).and_then(|v| v.as_str()).unwrap_or("-").to_string(),
-            Some(()) => r.case.plant.clone(),
-        };
+    let words: [(&str, Word); 2] =
+        [("plan.controller_user", |r| controller_user(r).to_string()), ("plant", |r| r.case.plant.clone())];
+    for (name, key) in words {
         let mut values: Vec<String> = rows.iter().map(key).collect();
         values.sort();
         values.dedup();
@@ -161,6 +161,11 @@ fn outcome_row(md: &mut String, factor: &str, range: &str, group: &[&Row]) {
     );
 }
 
+/// The library user a run's controller was fitted to (its summary's `plan.controller_user`).
+pub fn controller_user(row: &Row) -> &str {
+    row.metrics.get("plan.controller_user").and_then(|v| v.as_str()).unwrap_or("-")
+}
+
 /// The failed runs whose ZMP went farthest outside its support polygon (the balance they lost),
 /// each with its `exo-sim stand` line (`error` runs, which did not run, are counted above).
 fn worst(md: &mut String, rows: &[Row]) {
@@ -179,7 +184,7 @@ fn worst(md: &mut String, rows: &[Row]) {
             r.case.user_height_m,
             r.case.chair_height_m,
             r.detail.split("; ").next().unwrap_or(""),
-            stand_command(&r.case)
+            stand_command(&r.case, controller_user(r))
         );
     }
 }

@@ -133,7 +133,7 @@ fn one(root: &Path, users: &Path, params: &Parameters, options: &CampaignOptions
         let text = generate_urdf(params, &UserSpec { mass_kg: case.user_mass_kg, height_m: case.user_height_m })
             .map_err(|e| e.to_string())?;
         std::fs::write(&urdf, text).map_err(|e| format!("{}: {e}", urdf.display()))?;
-        let (scenario, settings) = scenario::scenario(&case, &urdf).map_err(|e| e.to_string())?;
+        let (scenario, settings) = scenario::scenario(params, &case, &urdf).map_err(|e| e.to_string())?;
         let run = simulate(root, &scenario, &settings, &mut |_| {}).map_err(|e| e.to_string())?;
         let model_file = root.join(&run.motion.meta.urdf.file);
         let model = exo_dynamics::Model::from_urdf_file(&model_file, exo_dynamics::urdf::Base::Floating)

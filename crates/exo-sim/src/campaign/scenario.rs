@@ -5,6 +5,8 @@
 use std::path::Path;
 
 use exo_control::plan::Friction;
+use exo_model::parameter_file::TableUser;
+use exo_model::Parameters;
 
 use super::Case;
 use crate::closed_loop::RunSettings;
@@ -15,24 +17,33 @@ use crate::robustness::STUDY_SUBSTEPS;
 use crate::scenario::faults::{Encoders, Faults};
 use crate::scenario::{Scenario, Spasticity, TorqueDeficiency, UserChoice, UserForce};
 
-/// The library's users (Table 1): name, mass kg, height m.
-pub const LIBRARY_USERS: [(&str, f64, f64); 4] =
-    [("user1", 54.0, 1.62), ("user2", 68.0, 1.80), ("nominal", 73.0, 1.73), ("user3", 90.0, 1.80)];
-
 /// The IMU's rate noise per degree of orientation noise, deg/s (the robustness study's
 /// 0.05 deg with 0.2 deg/s).
 pub const GYRO_NOISE_PER_DEG: f64 = 4.0;
 
-/// The library user nearest to a user of `mass_kg` and `height_m`, each axis scaled by the
-/// designed range's span (40 kg, 0.35 m).
-pub fn nearest_user(mass_kg: f64, height_m: f64) -> &'static str {
-    let d = |(_, m, h): &(&str, f64, f64)| ((mass_kg - m) / 40.0).powi(2) + ((height_m - h) / 0.35).powi(2);
-    LIBRARY_USERS.iter().min_by(|a, b| d(a).total_cmp(&d(b))).map_or("nominal", |u| u.0)
+/// The library user nearest to a user of `mass_kg` and `height_m` among Table 1's users of the
+/// model parameters (`exo_nominal` is the library's `nominal`), each axis scaled by the designed
+/// range's span (40 kg, 0.35 m).
+pub fn nearest_user(params: &Parameters, mass_kg: f64, height_m: f64) -> String {
+    let d = |u: &TableUser| ((mass_kg - u.mass_kg) / 40.0).powi(2) + ((height_m - u.height_m) / 0.35).powi(2);
+    let table = &params.file().users.table;
+    let nearest = table.iter().min_by(|a, b| d(a).total_cmp(&d(b)));
+    nearest.map_or("nominal", |u| u.stem.strip_prefix("exo_").unwrap_or(&u.stem)).to_string()
+}
+
+/// The `--spasticity` text of `case` (`None`: none).
+fn spasticity(case: &Case) -> Option<String> {
+    (case.spasticity_nm > 0.0).then(|| format!("{}:{}", case.spasticity_side, case.spasticity_nm))
+}
+
+/// The `--torque-deficiency` text of `case` (`None`: none).
+fn deficiency(case: &Case) -> Option<String> {
+    (case.torque_deficiency > 0.0).then(|| format!("{}:{}", case.deficient_motors, case.torque_deficiency))
 }
 
 /// The run of `case` on the plant model at `plant_urdf` (the case's user's, written by the
-/// caller).
-pub fn scenario(case: &Case, plant_urdf: &Path) -> Result<(Scenario, RunSettings), ScenarioError> {
+/// caller), the controller fitted to the nearest of `params`' Table 1 users.
+pub fn scenario(params: &Parameters, case: &Case, plant_urdf: &Path) -> Result<(Scenario, RunSettings), ScenarioError> {
     let mut faults = Faults { latency_ticks: case.latency_ticks, seed: case.seed, ..Faults::default() };
     faults.imu.noise_deg = case.imu_noise_deg;
     faults.imu.gyro_noise_deg_s = GYRO_NOISE_PER_DEG * case.imu_noise_deg;
@@ -40,15 +51,11 @@ pub fn scenario(case: &Case, plant_urdf: &Path) -> Result<(Scenario, RunSettings
     if case.encoder_counts > 0 {
         faults.encoders = Some(Encoders { counts: case.encoder_counts, filter_hz: None });
     }
-    let spasticity = (case.spasticity_nm > 0.0)
-        .then(|| Spasticity::parse(&format!("{}:{}", case.spasticity_side, case.spasticity_nm)))
-        .transpose()?;
-    let torque_deficiency = (case.torque_deficiency > 0.0)
-        .then(|| TorqueDeficiency::parse(&format!("{}:{}", case.deficient_motors, case.torque_deficiency)))
-        .transpose()?;
+    let spasticity = spasticity(case).map(|s| Spasticity::parse(&s)).transpose()?;
+    let torque_deficiency = deficiency(case).map(|s| TorqueDeficiency::parse(&s)).transpose()?;
     let scenario = Scenario {
         user: UserChoice::Path(plant_urdf.to_path_buf()),
-        controller_user: Some(nearest_user(case.user_mass_kg, case.user_height_m).to_string()),
+        controller_user: Some(nearest_user(params, case.user_mass_kg, case.user_height_m)),
         chair_height: Some(case.chair_height_m),
         user_force: UserForce::Scaled(case.user_force_scale),
         spasticity,
@@ -77,25 +84,21 @@ pub fn plant_friction(mu_feet: Option<f64>, mu_chair: Option<f64>) -> Option<Fri
     })
 }
 
-/// The one `exo-sim stand` line that runs `case` again, bit for bit (every number printed to
-/// round-trip exactly).
-pub fn stand_command(case: &Case) -> String {
+/// The one `exo-sim stand` line that runs `case`, whose controller was fitted to
+/// `controller_user`, again, bit for bit (every number printed to round-trip exactly).
+pub fn stand_command(case: &Case, controller_user: &str) -> String {
     let mut line = format!(
         "exo-sim stand --user-mass-kg {} --user-height-m {} --controller-user {} --chair-height {} --user-force {}",
-        case.user_mass_kg,
-        case.user_height_m,
-        nearest_user(case.user_mass_kg, case.user_height_m),
-        case.chair_height_m,
-        case.user_force_scale
+        case.user_mass_kg, case.user_height_m, controller_user, case.chair_height_m, case.user_force_scale
     );
     let mut add = |flag: &str, value: String| {
         line.push_str(&format!(" --{flag} {value}"));
     };
-    if case.spasticity_nm > 0.0 {
-        add("spasticity", format!("{}:{}", case.spasticity_side, case.spasticity_nm));
+    if let Some(s) = spasticity(case) {
+        add("spasticity", s);
     }
-    if case.torque_deficiency > 0.0 {
-        add("torque-deficiency", format!("{}:{}", case.deficient_motors, case.torque_deficiency));
+    if let Some(d) = deficiency(case) {
+        add("torque-deficiency", d);
     }
     if case.imu_noise_deg > 0.0 {
         add("imu-noise", format!("{}:{}", case.imu_noise_deg, GYRO_NOISE_PER_DEG * case.imu_noise_deg));

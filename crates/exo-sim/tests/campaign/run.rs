@@ -52,7 +52,7 @@ fn an_interrupted_campaign_resumes_to_the_same_rows() {
     assert!(users.is_empty(), "the runs' models are removed");
     // A row's `exo-sim stand` line runs it again, bit for bit.
     let row = &grown.rows[2];
-    let line = campaign::scenario::stand_command(&row.case);
+    let line = campaign::scenario::stand_command(&row.case, campaign::report::controller_user(row));
     let out = temp("stand");
     let mut args: Vec<String> = line.split(' ').skip(1).map(String::from).collect();
     args.extend(["--no-animation".into(), "--out".into(), out.display().to_string()]);
