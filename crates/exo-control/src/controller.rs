@@ -28,6 +28,7 @@ pub mod disturbance;
 mod domain;
 mod elimination;
 mod error;
+mod exact_sum;
 #[cfg(feature = "std")]
 mod literature_fit;
 mod objectives;

@@ -88,6 +88,25 @@ pub fn frame_jdot_qdot(
     point_jdot_qdot_impl(model, data, q, v, id, &Vector3::zeros())
 }
 
+/// [`frame_jdot_qdot`] of each frame of `ids` into `out` (as long), the velocity products
+/// (one pass over the tree) computed once for all of them: the same values, bit for bit, as a
+/// call a frame. Allocation-free.
+pub fn frames_jdot_qdot(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    ids: &[FrameId],
+    out: &mut [Vector6<f64>],
+) -> Result<(), DynError> {
+    check_len("out", out.len(), ids.len())?;
+    velocity_products(model, data, q, v)?;
+    for (o, &id) in out.iter_mut().zip(ids) {
+        *o = point_classical_acceleration(model, data, id, &Vector3::zeros())?;
+    }
+    Ok(())
+}
+
 /// `Jdot qdot` of the world position of `point` (coordinates in frame `id`), world axes.
 pub fn point_jdot_qdot(
     model: &Model,
@@ -110,6 +129,17 @@ fn point_jdot_qdot_impl(
     point: &Vector3<f64>,
 ) -> Result<Vector6<f64>, DynError> {
     velocity_products(model, data, q, v)?;
+    point_classical_acceleration(model, data, id, point)
+}
+
+/// The classical acceleration `[linear; angular]` (world axes) of `point` (coordinates in frame
+/// `id`) from the velocity products in `data` ([`velocity_products`] done).
+fn point_classical_acceleration(
+    model: &Model,
+    data: &Data,
+    id: FrameId,
+    point: &Vector3<f64>,
+) -> Result<Vector6<f64>, DynError> {
     let (body, p) = point_world(model, data, id, point)?;
     let omi = body_pose(data, body)?;
     let ov = omi.act_motion(at(&data.v, body)?);

@@ -5,7 +5,7 @@
 //! a workspace sized once from it. The algorithms are free functions over
 //! `(&Model, &mut Data, q, v, ...)` that allocate nothing: [`rnea`], [`nonlinear_effects`],
 //! [`gravity_torques`], [`crba`], [`aba`], [`forward_kinematics`], [`frame_placement`],
-//! [`frame_velocity`], [`frame_jacobian`], [`frame_jdot_qdot`], [`point_jacobian`],
+//! [`frame_velocity`], [`frame_jacobian`], [`frame_jdot_qdot`], [`frames_jdot_qdot`], [`point_jacobian`],
 //! [`point_jdot_qdot`], [`center_of_mass`], [`com_jacobian`], [`com_jdot_qdot`],
 //! [`kinetic_energy`], [`potential_energy`].
 //!
@@ -70,7 +70,9 @@ pub use crba::crba;
 pub use data::Data;
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::DynError;
-pub use frames::{frame_jacobian, frame_jdot_qdot, frame_placement, frame_velocity, point_jacobian, point_jdot_qdot};
+pub use frames::{
+    frame_jacobian, frame_jdot_qdot, frame_placement, frame_velocity, frames_jdot_qdot, point_jacobian, point_jdot_qdot,
+};
 pub use joint::{Joint, JointKind};
 pub use kinematics::forward_kinematics;
 pub use model::{

@@ -18,8 +18,8 @@ use common::{
 };
 use exo_dynamics::{
     aba, center_of_mass, com_jacobian, com_jdot_qdot, crba, forward_kinematics, frame_jacobian, frame_jdot_qdot,
-    frame_placement, frame_velocity, gravity_torques, kinetic_energy, nonlinear_effects, point_jacobian,
-    point_jdot_qdot, potential_energy, rnea, Data, FrameId, Model,
+    frame_placement, frame_velocity, frames_jdot_qdot, gravity_torques, kinetic_energy, nonlinear_effects,
+    point_jacobian, point_jdot_qdot, potential_energy, rnea, Data, FrameId, Model,
 };
 use nalgebra::{DMatrix, DVector, Rotation3, Vector3};
 use rand::Rng;
@@ -377,6 +377,23 @@ fn frame_jdot_qdot_matches_finite_differences() {
             let got = frame_jdot_qdot(m, data, &q, &v, id).unwrap();
             assert_close(got.as_slice(), want.as_slice(), FD, &format!("{ctx}: frame {}", id.0));
         }
+    });
+}
+
+#[test]
+fn frames_jdot_qdot_is_frame_jdot_qdot_bit_for_bit() {
+    for_each_tree(23, default_spec, |tree, data, r, ctx| {
+        let m = &tree.model;
+        let (q, v) = (random_q(r, m), random_v(r, m));
+        let ids: Vec<FrameId> = tree.all_frames().collect();
+        let mut many = vec![nalgebra::Vector6::zeros(); ids.len()];
+        frames_jdot_qdot(m, data, &q, &v, &ids, &mut many).unwrap();
+        for (&id, got) in ids.iter().zip(&many) {
+            let one = frame_jdot_qdot(m, data, &q, &v, id).unwrap();
+            let bits = |x: &nalgebra::Vector6<f64>| x.map(f64::to_bits);
+            assert_eq!(bits(got), bits(&one), "{ctx}: frame {}", id.0);
+        }
+        assert!(frames_jdot_qdot(m, data, &q, &v, &ids, &mut many[1..]).is_err(), "{ctx}: a short output");
     });
 }
 

@@ -49,31 +49,61 @@ impl<const N: usize> LowerFactor<N> {
                 }
             }
         }
-        self.lt = self.l.transpose();
+        self.l.transpose_to(&mut self.lt);
         true
     }
 
-    /// b <- L^-1 b, each of the C columns of `b`.
+    /// b <- L^-1 b, each of the C columns of `b`, two columns at a time (each column's
+    /// arithmetic as alone: the pair shares only the loads of L).
     pub fn forward<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
         let l = self.l.as_slice();
-        for x in b.as_mut_slice().chunks_exact_mut(N) {
+        let mut pairs = b.as_mut_slice().chunks_exact_mut(2 * N);
+        for pair in pairs.by_ref() {
+            let (x, y) = pair.split_at_mut(N);
             for k in 0..N {
-                if x[k] == 0.0 {
-                    continue;
+                let col = &l[k * N + k + 1..(k + 1) * N];
+                let d = l[k * N + k];
+                match (x[k] == 0.0, y[k] == 0.0) {
+                    (true, true) => {}
+                    (false, true) => forward_step(x, k, d, col),
+                    (true, false) => forward_step(y, k, d, col),
+                    (false, false) => {
+                        let (xk, yk) = (x[k] / d, y[k] / d);
+                        (x[k], y[k]) = (xk, yk);
+                        for ((xi, yi), &lik) in x[k + 1..].iter_mut().zip(&mut y[k + 1..]).zip(col) {
+                            *xi -= lik * xk;
+                            *yi -= lik * yk;
+                        }
+                    }
                 }
-                let xk = x[k] / l[k * N + k];
-                x[k] = xk;
-                for (xi, &lik) in x[k + 1..].iter_mut().zip(&l[k * N + k + 1..(k + 1) * N]) {
-                    *xi -= lik * xk;
+            }
+        }
+        for x in pairs.into_remainder().chunks_exact_mut(N) {
+            for k in 0..N {
+                if x[k] != 0.0 {
+                    forward_step(x, k, l[k * N + k], &l[k * N + k + 1..(k + 1) * N]);
                 }
             }
         }
     }
 
-    /// b <- L^-T b, each of the C columns of `b`.
+    /// b <- L^-T b, each of the C columns of `b`, two columns at a time (as [`LowerFactor::forward`]).
     pub fn backward<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
         let lt = self.lt.as_slice();
-        for x in b.as_mut_slice().chunks_exact_mut(N) {
+        let mut pairs = b.as_mut_slice().chunks_exact_mut(2 * N);
+        for pair in pairs.by_ref() {
+            let (x, y) = pair.split_at_mut(N);
+            for k in (0..N).rev() {
+                let d = lt[k * N + k];
+                let (xk, yk) = (x[k] / d, y[k] / d);
+                (x[k], y[k]) = (xk, yk);
+                for ((xj, yj), &ljk) in x[..k].iter_mut().zip(&mut y[..k]).zip(&lt[k * N..k * N + k]) {
+                    *xj -= ljk * xk;
+                    *yj -= ljk * yk;
+                }
+            }
+        }
+        for x in pairs.into_remainder().chunks_exact_mut(N) {
             for k in (0..N).rev() {
                 let xk = x[k] / lt[k * N + k];
                 x[k] = xk;
@@ -88,6 +118,17 @@ impl<const N: usize> LowerFactor<N> {
     pub fn solve<const C: usize>(&self, b: &mut SMatrix<f64, N, C>) {
         self.forward(b);
         self.backward(b);
+    }
+}
+
+/// One column's step k of the forward solve: x_k /= L_kk, then x_i -= L_ik x_k below it
+/// (`col`: L's column k below the diagonal, `d`: L_kk).
+#[inline]
+fn forward_step(x: &mut [f64], k: usize, d: f64, col: &[f64]) {
+    let xk = x[k] / d;
+    x[k] = xk;
+    for (xi, &lik) in x[k + 1..].iter_mut().zip(col) {
+        *xi -= lik * xk;
     }
 }
 
@@ -112,5 +153,27 @@ mod tests {
         assert!(!f.factor(&indefinite));
         indefinite[(3, 3)] = f64::NAN;
         assert!(!f.factor(&indefinite));
+    }
+
+    #[test]
+    fn solves_columns_in_pairs_bit_for_bit_as_one_at_a_time() {
+        let g = SMatrix::<f64, 6, 6>::from_fn(|i, j| ((i * 5 + j * 3) % 7) as f64 - 2.5 + 0.3 * i as f64);
+        let a = g * g.transpose() + SMatrix::<f64, 6, 6>::identity();
+        let mut f = LowerFactor::<6>::new();
+        assert!(f.factor(&a));
+        // Leading zeros in some columns only, so a pair mixes skipped and computed steps.
+        let b = SMatrix::<f64, 6, 5>::from_fn(|i, j| if i < j % 3 { 0.0 } else { (i * 3 + j) as f64 * 0.7 - 4.1 });
+        let (mut pairs, mut back) = (b, b);
+        f.forward(&mut pairs);
+        f.backward(&mut back);
+        for j in 0..5 {
+            let (mut one, mut one_back) = (b.fixed_columns::<1>(j).into_owned(), b.fixed_columns::<1>(j).into_owned());
+            f.forward(&mut one);
+            f.backward(&mut one_back);
+            for i in 0..6 {
+                assert_eq!(pairs[(i, j)].to_bits(), one[i].to_bits(), "forward ({i}, {j})");
+                assert_eq!(back[(i, j)].to_bits(), one_back[i].to_bits(), "backward ({i}, {j})");
+            }
+        }
     }
 }

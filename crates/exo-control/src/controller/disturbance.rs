@@ -31,6 +31,7 @@ use nalgebra::{SMatrix, SVector};
 
 use super::elimination::{ContactElimination, NC_MAX, NQP, NU, NV};
 use super::error::ControlError;
+use super::exact_sum::{full_dot, zero_times, Terms};
 use super::sole::SoleCorners;
 use crate::contact::Contact;
 
@@ -206,27 +207,51 @@ impl DisturbanceObserver {
         let d = SVector::<f64, NQP>::from_fn(|i, _| if i < NU { self.estimate[i] } else { 0.0 });
         let predicted = s * (under_last + gx * d);
         let residual = m - predicted;
-        let mut a = s * gx;
-        for (j, &on) in self.settings.joints.iter().enumerate() {
-            if !on {
-                a.column_mut(j).fill(0.0);
+        // The products below skip the terms known to be zero (S's sparse rows, the columns of
+        // the joints not estimated and of zeta, zeros of A and Au), every entry bit for bit the
+        // full product's (`exact_sum`); Au^T Au is symmetric entry for entry, so its upper
+        // triangle is its lower one.
+        let on = |j: usize| j < NU && self.settings.joints[j];
+        let mut a = SMatrix::<f64, NM, NQP>::zeros();
+        for r in 0..NM {
+            let terms = Terms::<NC_MAX>::of(s.row(r).iter().copied());
+            for j in (0..NU).filter(|&j| on(j)) {
+                let col = &gx.as_slice()[j * NC_MAX..(j + 1) * NC_MAX];
+                a[(r, j)] = terms.dot(col).unwrap_or_else(|| full_dot(NC_MAX, |k| s[(r, k)], |k| col[k]));
             }
         }
-        a.columns_mut(NU, NQP - NU).fill(0.0);
         let aw = SMatrix::<f64, NQP, NM>::from_fn(|i, r| a[(r, i)] * w[r]);
-        let mut normal = aw * a;
+        let mut normal = SMatrix::<f64, NQP, NQP>::from_fn(|i, j| match (on(i), on(j)) {
+            (true, true) => full_dot(NM, |r| aw[(i, r)], |r| a[(r, j)]),
+            (false, _) => zero_times(a.column(j).as_slice()),
+            (true, false) => zero_times(aw.row(i).transpose().as_slice()),
+        });
         let mut rhs = aw * residual;
         if let Some(innovation) = readings.acceleration_innovation {
             let wa = self.settings.acceleration_weight;
-            let mut au = *elim.qddot_x();
-            for (j, &on) in self.settings.joints.iter().enumerate() {
-                if !on {
-                    au.column_mut(j).fill(0.0);
+            let au = elim.qddot_x().as_slice();
+            let col = |j: usize| on(j).then(|| &au[j * NV..(j + 1) * NV]);
+            for j in 0..NQP {
+                for i in j..NQP {
+                    let p = match (col(i), col(j)) {
+                        (Some(ci), Some(cj)) => full_dot(NV, |k| ci[k], |k| cj[k]),
+                        (Some(c), None) | (None, Some(c)) => zero_times(c),
+                        (None, None) => 0.0,
+                    };
+                    let t = p * wa;
+                    normal[(i, j)] += t;
+                    if i != j {
+                        normal[(j, i)] += t;
+                    }
                 }
             }
-            au.columns_mut(NU, NQP - NU).fill(0.0);
-            normal += au.transpose() * au * wa;
-            rhs += au.transpose() * innovation * wa;
+            for (i, r) in rhs.iter_mut().enumerate() {
+                let p = match col(i) {
+                    Some(c) => full_dot(NV, |k| c[k], |k| innovation[k]),
+                    None => zero_times(innovation.as_slice()),
+                };
+                *r += p * wa;
+            }
         }
         let scale = (0..NU).map(|i| normal[(i, i)]).sum::<f64>() / NU as f64;
         if !(scale.is_finite() && scale > 0.0) {

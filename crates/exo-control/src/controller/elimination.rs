@@ -24,11 +24,12 @@
 //! [`NC_MAX`] = 15 with zero rows (and the padded block of J D^-1 J^T with the identity, so the
 //! padded Gamma entries are exactly zero). Allocation-free after [`ContactElimination::new`].
 
-use exo_dynamics::{crba, frame_jacobian, frame_jdot_qdot, frame_placement, nonlinear_effects, Data, FrameId, Model};
-use nalgebra::{DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3};
+use exo_dynamics::{crba, frame_jacobian, frame_placement, frames_jdot_qdot, nonlinear_effects, Data, FrameId, Model};
+use nalgebra::{DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 use super::cholesky::LowerFactor;
 use super::error::{check_finite, ControlError};
+use super::exact_sum::{dot, dot2, full_dot, zero_times};
 use crate::contact::Contact;
 
 /// Generalised velocities of the exo model (columns of every Jacobian).
@@ -185,11 +186,15 @@ impl ContactElimination {
         self.h.copy_from(nonlinear_effects(model, &mut self.data, q, qdot)?);
         self.j.fill(0.0);
         self.jdot_qdot.fill(0.0);
-        for k in 0..self.layout.n_contacts {
+        // The contacts' Jdot qdot from one pass of the velocity products.
+        let n = self.layout.n_contacts;
+        let frames = self.layout.slots.map(|s| s.frame);
+        let mut accs = [Vector6::zeros(); 3];
+        frames_jdot_qdot(model, &mut self.data, q, qdot, &frames[..n], &mut accs[..n])?;
+        for (k, acc) in accs.iter().enumerate().take(n) {
             let Slot { contact, frame, offset } = self.layout.slots[k];
             let rows = contact.dim();
             frame_jacobian(model, &mut self.data, q, frame, &mut jac_view(&mut self.frame_jac))?;
-            let acc = frame_jdot_qdot(model, &mut self.data, q, qdot, frame)?;
             for r in 0..rows {
                 for c in 0..NV {
                     self.j[(offset + r, c)] = self.frame_jac[(r, c)];
@@ -216,7 +221,7 @@ impl ContactElimination {
             return Err(ControlError::NotPositiveDefinite { matrix: "D" });
         }
         // W = L^-1 J^T (the padded rows of J give zero columns).
-        self.w = self.j.transpose();
+        self.j.transpose_to(&mut self.w);
         self.chol_d.forward(&mut self.w);
         // V = L^-1 [B, J_ext^T]: the generalised forces of x.
         self.v.fill(0.0);
@@ -231,23 +236,79 @@ impl ContactElimination {
         self.chol_d.forward(&mut self.v);
         let mut g = self.h;
         self.chol_d.forward(&mut g);
-        // Perf: W^T stored, so the products below are column sweeps (nalgebra's `tr_mul` is a
-        // dot product an entry, a chain of dependent additions): the update 14.5 -> 13.5 us.
-        let wt = self.w.transpose();
-        let mut m: SMatrix<f64, NC_MAX, NC_MAX> = wt * self.w;
-        for i in self.layout.nc..NC_MAX {
-            m[(i, i)] = 1.0;
+        // The products below skip the terms known to be zero (W's padded columns, the rows of
+        // V's torque columns above their joint, Gx's padded rows) and compute only the lower
+        // triangle of the symmetric W^T W (all `chol_m` reads); every entry is bit for bit
+        // the full product's (`exact_sum`).
+        let nc = self.layout.nc;
+        let w = self.w.as_slice();
+        let mut m = SMatrix::<f64, NC_MAX, NC_MAX>::zeros();
+        for j in 0..NC_MAX {
+            let wj = col(w, j, NV);
+            // Rows j.. of column j: the contacts' two at a time (sharing the loads of W's
+            // column j), then the padded ones.
+            let mut i = j;
+            while i + 1 < nc {
+                (m[(i, j)], m[(i + 1, j)]) = dot2(col(w, i, NV), col(w, i + 1, NV), wj);
+                i += 2;
+            }
+            if i < nc {
+                m[(i, j)] = dot(col(w, i, NV), wj);
+                i += 1;
+            }
+            for i in i..NC_MAX {
+                m[(i, j)] = if i == j { 1.0 } else { zero_times(wj) };
+            }
         }
         if !self.chol_m.factor(&m) {
             return Err(ControlError::NotPositiveDefinite { matrix: "J D^-1 J^T" });
         }
-        self.gx = -(wt * self.v);
+        // Gx = -(W^T V), then chi.
+        let v = self.v.as_slice();
+        for c in 0..NQP {
+            let vc = col(v, c, NV);
+            // V's torque column c is zero above its joint's row.
+            let first = if c < NU { NV - NU + c } else { 0 };
+            // The contacts' rows two at a time (sharing the loads of V's column), each sum
+            // over the rows from `first` (a zero one summed in full), then the padded rows.
+            let sum = |i: usize, s: f64| if s != 0.0 { s } else { dot(col(w, i, NV), vc) };
+            let mut i = 0;
+            while i + 1 < nc {
+                let (s0, s1) = dot2(&col(w, i, NV)[first..], &col(w, i + 1, NV)[first..], &vc[first..]);
+                (self.gx[(i, c)], self.gx[(i + 1, c)]) = (-sum(i, s0), -sum(i + 1, s1));
+                i += 2;
+            }
+            if i < nc {
+                self.gx[(i, c)] = -sum(i, dot(&col(w, i, NV)[first..], &vc[first..]));
+                i += 1;
+            }
+            for i in i..NC_MAX {
+                self.gx[(i, c)] = -zero_times(vc);
+            }
+        }
         self.chol_m.solve(&mut self.gx);
-        self.g0 = wt * g - self.jdot_qdot;
+        for i in 0..NC_MAX {
+            let s = if i >= nc { zero_times(g.as_slice()) } else { dot(col(w, i, NV), g.as_slice()) };
+            self.g0[i] = s - self.jdot_qdot[i];
+        }
         self.chol_m.solve(&mut self.g0);
-        self.ax = self.v + self.w * self.gx;
+        // Ax = V + W Gx, a0 = W G0 - g, summed down W's columns (each entry's terms in nalgebra's
+        // order), its padded columns skipped.
+        let gx = self.gx.as_slice();
+        let mut pairs = self.ax.as_mut_slice().chunks_exact_mut(2 * NV);
+        for (p, pair) in pairs.by_ref().enumerate() {
+            let (ax0, ax1) = pair.split_at_mut(NV);
+            w_times([col(gx, 2 * p, NC_MAX), col(gx, 2 * p + 1, NC_MAX)], w, nc, [ax0, ax1]);
+        }
+        w_times([col(gx, NQP - 1, NC_MAX)], w, nc, [pairs.into_remainder()]);
+        for (a, &vr) in self.ax.iter_mut().zip(v) {
+            *a += vr;
+        }
         self.chol_d.backward(&mut self.ax);
-        self.a0 = self.w * self.g0 - g;
+        w_times([self.g0.as_slice()], w, nc, [self.a0.as_mut_slice()]);
+        for (a, gr) in self.a0.iter_mut().zip(g.iter()) {
+            *a -= gr;
+        }
         self.chol_d.backward(&mut self.a0);
         Ok(())
     }
@@ -347,14 +408,60 @@ impl ContactElimination {
     }
 
     /// Gamma(x) = G0 + Gx x.
+    #[expect(clippy::op_ref, reason = "by reference: Gx is not copied for the product")]
     pub fn gamma(&self, x: &SVector<f64, NQP>) -> SVector<f64, NC_MAX> {
-        self.g0 + self.gx * x
+        self.g0 + &self.gx * x
     }
 
     /// qddot(x) = a0 + Ax x.
+    #[expect(clippy::op_ref, reason = "by reference: Ax is not copied for the product")]
     pub fn qddot(&self, x: &SVector<f64, NQP>) -> SVector<f64, NV> {
-        self.a0 + self.ax * x
+        self.a0 + &self.ax * x
     }
+}
+
+/// `out[i] = W x[i]` for the 18 x 15 column-major `w` whose columns from `nc` on are zero,
+/// `K` products at a time (sharing the loads of W): each entry summed over W's columns in
+/// order (nalgebra's order), those columns skipped, and summed in full where that gives zero
+/// (`exact_sum`).
+fn w_times<const K: usize>(x: [&[f64]; K], w: &[f64], nc: usize, mut out: [&mut [f64]; K]) {
+    for (o, x) in out.iter_mut().zip(&x) {
+        for (o, &wr) in o.iter_mut().zip(col(w, 0, NV)) {
+            *o = wr * x[0];
+        }
+    }
+    for k in 1..nc {
+        let wk = col(w, k, NV);
+        match (out.as_mut_slice(), x.as_slice()) {
+            ([o0, o1], [x0, x1]) => {
+                let (a, b) = (x0[k], x1[k]);
+                for ((o0, o1), &wr) in o0.iter_mut().zip(o1.iter_mut()).zip(wk) {
+                    *o0 += wr * a;
+                    *o1 += wr * b;
+                }
+            }
+            _ => {
+                for (o, x) in out.iter_mut().zip(&x) {
+                    let xk = x[k];
+                    for (o, &wr) in o.iter_mut().zip(wk) {
+                        *o += wr * xk;
+                    }
+                }
+            }
+        }
+    }
+    for (o, x) in out.iter_mut().zip(&x) {
+        for (r, o) in o.iter_mut().enumerate() {
+            if *o == 0.0 {
+                *o = full_dot(NC_MAX, |k| w[k * NV + r], |k| x[k]);
+            }
+        }
+    }
+}
+
+/// Column `c` of a column-major matrix of `len` rows stored as `m`.
+fn col(m: &[f64], c: usize, len: usize) -> &[f64] {
+    &m[c * len..(c + 1) * len]
 }
 
 /// A dynamic view of a 6 x 18 stack matrix, for exo-dynamics' Jacobian writers.

@@ -253,17 +253,51 @@ impl Reduction {
         for (r, (&dense, &len)) in self.row_dense.iter().zip(&self.row_len).enumerate() {
             let row = &a_full[r * NQP..(r + 1) * NQP];
             if dense {
-                let mut b = b_in[r];
+                // The row's basic entries gathered once, its zero ones skipped: a nonzero result
+                // is the full sum's bit for bit, a zero one is summed in full (`exact_sum`).
+                let mut basic = [(0.0, 0); MAX_OUTPUTS];
+                let mut nb = 0;
                 for (e, &col) in self.basic[..ny].iter().enumerate() {
-                    b -= row[col] * self.c[e];
-                }
-                b_z[r] = b;
-                for j in 0..nf {
-                    let mut v = row[self.free[j]];
-                    for (e, &col) in self.basic[..ny].iter().enumerate() {
-                        v -= row[col] * self.m[(e, j)];
+                    if row[col] != 0.0 {
+                        basic[nb] = (row[col], e);
+                        nb += 1;
                     }
-                    a_z[k + j] = v;
+                }
+                let basic = &basic[..nb];
+                let full = |start: f64, x: &dyn Fn(usize) -> f64| {
+                    let mut v = start;
+                    for (e, &col) in self.basic[..ny].iter().enumerate() {
+                        v -= row[col] * x(e);
+                    }
+                    v
+                };
+                let mut b = b_in[r];
+                for &(a, e) in basic {
+                    b -= a * self.c[e];
+                }
+                b_z[r] = if b != 0.0 { b } else { full(b_in[r], &|e| self.c[e]) };
+                // Two columns of z at a time, sharing the loads of the row's basic entries.
+                let m_col = |j: usize| &self.m.as_slice()[j * MAX_OUTPUTS..(j + 1) * MAX_OUTPUTS];
+                let out = &mut a_z[k..k + nf];
+                let mut j = 0;
+                while j + 1 < nf {
+                    let (m0, m1) = (m_col(j), m_col(j + 1));
+                    let (mut v0, mut v1) = (row[self.free[j]], row[self.free[j + 1]]);
+                    for &(a, e) in basic {
+                        v0 -= a * m0[e];
+                        v1 -= a * m1[e];
+                    }
+                    out[j] = if v0 != 0.0 { v0 } else { full(row[self.free[j]], &|e| m0[e]) };
+                    out[j + 1] = if v1 != 0.0 { v1 } else { full(row[self.free[j + 1]], &|e| m1[e]) };
+                    j += 2;
+                }
+                if j < nf {
+                    let mj = m_col(j);
+                    let mut v = row[self.free[j]];
+                    for &(a, e) in basic {
+                        v -= a * mj[e];
+                    }
+                    out[j] = if v != 0.0 { v } else { full(row[self.free[j]], &|e| mj[e]) };
                 }
                 k += nf;
             } else {

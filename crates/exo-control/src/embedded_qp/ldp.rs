@@ -52,13 +52,12 @@ impl Ldp {
         }
     }
 
-    /// Empties the transform in place for `n` variables and `m` rows, as [`Ldp::new`] makes it.
+    /// Empties the transform in place for `n` variables and `m` rows, but for L' and the rows,
+    /// which [`Ldp::transform`] writes before anything reads them.
     pub(crate) fn reset(&mut self, n: usize, m: usize) {
         (self.n, self.m) = (n, m);
-        self.lt = [[0.0; MAX_VARS]; MAX_VARS];
         self.inv_diag = [0.0; MAX_VARS];
         self.v = [0.0; MAX_VARS];
-        self.rows.iter_mut().for_each(|r| *r = [0.0; MAX_VARS]);
         self.d = [0.0; MAX_ROWS];
         self.scale = [0.0; MAX_ROWS];
     }
@@ -119,10 +118,29 @@ impl Ldp {
         // independent, so interleaving them hides each one's chain of dependent steps.
         let m = self.m;
         let rows = &mut self.rows[..m];
-        rows.copy_from_slice(&a[..m]);
-        for k in 0..n {
+        // The first column's step reads the rows of `a` (no copy of them first).
+        let (inv, l0) = (self.inv_diag[0], &self.lt[0][1..n]);
+        for (row, a) in rows.iter_mut().zip(a) {
+            let z0 = a[0] * inv;
+            row[0] = z0;
+            for ((zj, &aj), l) in row[1..n].iter_mut().zip(&a[1..n]).zip(l0) {
+                *zj = aj - l * z0;
+            }
+        }
+        // Two rows at a time, sharing the loads of L' (each row's arithmetic as alone).
+        for k in 1..n {
             let (inv, lk) = (self.inv_diag[k], &self.lt[k][k + 1..n]);
-            for row in rows.iter_mut() {
+            let mut pairs = rows.chunks_exact_mut(2);
+            for pair in pairs.by_ref() {
+                let [r0, r1] = pair else { continue };
+                let (z0, z1) = (r0[k] * inv, r1[k] * inv);
+                (r0[k], r1[k]) = (z0, z1);
+                for ((a0, a1), l) in r0[k + 1..n].iter_mut().zip(&mut r1[k + 1..n]).zip(lk) {
+                    *a0 -= l * z0;
+                    *a1 -= l * z1;
+                }
+            }
+            for row in pairs.into_remainder() {
                 let zk = row[k] * inv;
                 row[k] = zk;
                 for (zj, l) in row[k + 1..n].iter_mut().zip(lk) {

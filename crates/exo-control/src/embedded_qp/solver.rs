@@ -110,14 +110,14 @@ impl EmbeddedQp {
     /// Makes this the solver of a new QP of `n` variables, `m_eq` equality and `m_in` inequality
     /// rows, as [`EmbeddedQp::new`] would build it (no data, no warm start), in place: one
     /// storage serves QPs of different shapes in turn. On error nothing changes.
-    /// Allocation-free.
+    /// Allocation-free. P, A and their transform (27 kB) are left as they are, not cleared:
+    /// nothing reads them before the next [`EmbeddedQp::update`] writes them (a solve before it
+    /// is refused); clearing them cost a stage switch of the controller (benches/README.md).
     pub fn reset(&mut self, n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpError> {
         check_capacity(n, m_eq, m_in)?;
         (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
         self.has_data = false;
-        self.p = [[0.0; MAX_VARS]; MAX_VARS];
         self.q = [0.0; MAX_VARS];
-        self.a.iter_mut().for_each(|r| *r = [0.0; MAX_VARS]);
         self.b = [0.0; MAX_ROWS];
         self.ldp.reset(n, m_eq + m_in);
         self.ws = WorkingSet::new();

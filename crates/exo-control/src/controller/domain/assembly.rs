@@ -3,12 +3,12 @@
 //! full over x and reduced over z ([`Reduction`]), plus the soft-equality fallback's.
 
 use exo_dynamics::Model;
-use nalgebra::SMatrix;
 
-use super::super::contact_rows::{HalfPlanes, RowsSpec, MAX_WRENCH_ROWS};
+use super::super::contact_rows::{HalfPlanes, RowsSpec};
 use super::super::disturbance::{DisturbanceObserver, ForceReadings};
-use super::super::elimination::{ContactLayout, NQP, NU};
+use super::super::elimination::{ContactLayout, NC_MAX, NQP, NU, NV};
 use super::super::error::ControlError;
+use super::super::exact_sum::{full_dot, Terms};
 use super::super::reduction::Reduction;
 use super::super::sole::SoleRectangle;
 use super::command::Law;
@@ -16,7 +16,7 @@ use super::reference::{Reference, SP_INTEGRAL_OUTPUT};
 use super::settings::DomainSettings;
 use super::workspace::{Lengths, Workspace};
 use crate::contact::Contact;
-use crate::outputs::{TrackingGains, MAX_OUTPUTS};
+use crate::outputs::TrackingGains;
 use crate::plan::Plan;
 use crate::qp::{QpData, QpPattern};
 
@@ -288,30 +288,43 @@ impl Assembly {
         ws.law_reference = self.reference.feedforward(t);
         self.set_cost_reference(ws, reference);
 
-        // Equality rows: J_h Ax x = Y - Jdot_h qdot - J_h a0.
+        // Equality rows: J_h Ax x = Y - Jdot_h qdot - J_h a0 (J_h's zero entries skipped, the
+        // sums bit for bit the full products', `exact_sum`).
         let jh = ws.terms.jacobian_padded();
-        let a_eq: SMatrix<f64, MAX_OUTPUTS, NQP> = jh * ws.elim.qddot_x();
-        let jh_a0 = jh * ws.elim.qddot0();
+        let (ax, a0) = (ws.elim.qddot_x(), ws.elim.qddot0());
         for r in 0..ny {
-            for c in 0..NQP {
-                ws.a_eq[r * NQP + c] = a_eq[(r, c)];
+            let terms = Terms::<NV>::of(jh.row(r).iter().copied());
+            let row = &mut ws.a_eq[r * NQP..(r + 1) * NQP];
+            for (c, a) in row.iter_mut().enumerate() {
+                let col = &ax.as_slice()[c * NV..(c + 1) * NV];
+                *a = terms.dot(col).unwrap_or_else(|| full_dot(NV, |k| jh[(r, k)], |k| col[k]));
             }
-            ws.b_eq[r] = ws.y_cmd[r] - ws.terms.jdot_qdot()[r] - jh_a0[r];
+            let jh_a0 = terms.dot(a0.as_slice()).unwrap_or_else(|| full_dot(NV, |k| jh[(r, k)], |k| a0[k]));
+            ws.b_eq[r] = ws.y_cmd[r] - ws.terms.jdot_qdot()[r] - jh_a0;
         }
 
-        // Wrench rows: (S Gx + [0, W R]) x <= -S G0.
-        let s = ws.rows.gamma_coefficients();
-        let rot = ws.elim.torso_rotation();
-        let a_wr: SMatrix<f64, MAX_WRENCH_ROWS, NQP> = s * ws.elim.gamma_x();
-        let w_r: SMatrix<f64, MAX_WRENCH_ROWS, 3> = ws.rows.zeta_coefficients() * rot;
-        let b_wr = -(s * ws.elim.gamma0());
+        // Wrench rows: (S Gx + [0, W R]) x <= -S G0, the rows of S sparse (a few wrench
+        // components each): their zero terms skipped, the sums bit for bit the full products'
+        // (`exact_sum`).
+        let (s, w) = (ws.rows.gamma_coefficients(), ws.rows.zeta_coefficients());
+        let (rot, gx, g0) = (ws.elim.torso_rotation(), ws.elim.gamma_x(), ws.elim.gamma0());
         let m_wr = ws.rows.len();
         for r in 0..m_wr {
-            for c in 0..NQP {
-                let zeta_part = if c >= NU { w_r[(r, c - NU)] } else { 0.0 };
-                ws.a_in[r * NQP + c] = a_wr[(r, c)] + zeta_part;
+            let terms = Terms::<NC_MAX>::of(s.row(r).iter().copied());
+            let row = &mut ws.a_in[r * NQP..(r + 1) * NQP];
+            let col = |c: usize| &gx.as_slice()[c * NC_MAX..(c + 1) * NC_MAX];
+            let full = |c: usize| full_dot(NC_MAX, |k| s[(r, k)], |k| col(c)[k]);
+            let zeta_part = |c: usize| if c >= NU { full_dot(3, |k| w[(r, k)], |k| rot[(k, c - NU)]) } else { 0.0 };
+            // Two columns at a time (sharing the loads of the row's terms).
+            for c in (0..NQP - 1).step_by(2) {
+                let (s0, s1) = terms.dot2(col(c), col(c + 1));
+                row[c] = s0.unwrap_or_else(|| full(c)) + zeta_part(c);
+                row[c + 1] = s1.unwrap_or_else(|| full(c + 1)) + zeta_part(c + 1);
             }
-            ws.b_in[r] = b_wr[r];
+            let c = NQP - 1;
+            row[c] = terms.dot(col(c)).unwrap_or_else(|| full(c)) + zeta_part(c);
+            let sg0 = terms.dot(g0.as_slice()).unwrap_or_else(|| full_dot(NC_MAX, |k| s[(r, k)], |k| g0[k]));
+            ws.b_in[r] = -sg0;
         }
 
         // SP joint rows, scaled by 2 / dt^2: +-(Ax_j x) <= +-(2 (bound - q - dt qdot) / dt^2 - a0_j).
