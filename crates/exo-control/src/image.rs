@@ -17,8 +17,9 @@ use core::fmt;
 
 /// The first eight bytes of every image.
 pub const MAGIC: [u8; 8] = *b"EXOIMAGE";
-/// The format version this build reads and writes.
-pub const VERSION: u32 = 1;
+/// The format version this build reads and writes. 2: the motion section's knots 8-byte aligned
+/// (read in place, [`crate::plan::image`]); 1 had them packed.
+pub const VERSION: u32 = 2;
 /// The most sections an image may have.
 pub const MAX_SECTIONS: usize = 8;
 /// Bytes before the section table.

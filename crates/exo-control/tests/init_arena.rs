@@ -2,7 +2,8 @@
 //! arena must hold (lib.rs docs, "Allocation"), for both nominal motions on the embedded QP
 //! backend, counted by the counting allocator; and the tick after it allocates nothing.
 //!
-//! Counted: the [`Plan`] (its bytes live: what the motion image must unpack into) and
+//! Counted: the [`Plan`] decoded from a firmware image (its bytes live: what the motion section
+//! unpacks into beside the knots it borrows in place) and
 //! `Controller::new` on it: every byte it allocates (a bump arena that never frees must hold
 //! them all), the most live at once (an arena that frees) and what stays live. The counts are
 //! deterministic for one build; the bound (2 %) leaves room for a toolchain whose `Vec` growth
@@ -15,6 +16,7 @@ use std::path::{Path, PathBuf};
 
 use exo_control::controller::{Controller, ControllerSettings};
 use exo_control::motion::Motion;
+use exo_control::plan::image::{decode, encode};
 use exo_control::plan::Plan;
 use exo_control::qp::QpBackend;
 use exo_dynamics::urdf::Base;
@@ -32,7 +34,13 @@ fn repo(rel: &str) -> PathBuf {
 fn arena(file: &str) -> (Bytes, Bytes) {
     let model = Model::from_urdf_file(repo("assets/urdf/exo_nominal.urdf"), Base::Floating).expect("model");
     let motion = Motion::load(repo(file)).expect("motion");
-    let (plan, plan_bytes): (Plan, _) = bytes(|| motion.plan().expect("plan"));
+    // The plan as firmware holds it: decoded from the image's motion section in memory aligned as
+    // flash is (its knots borrowed in place).
+    let section = encode(&motion.plan().expect("plan"));
+    let mut buf = vec![0u8; section.len() + 8];
+    let at = buf.as_ptr().align_offset(8);
+    buf[at..at + section.len()].copy_from_slice(&section);
+    let (plan, plan_bytes): (Plan, _) = bytes(|| decode(&buf[at..at + section.len()]).expect("plan").0);
     let mut settings = ControllerSettings::default();
     settings.domain.backend = QpBackend::Embedded;
     let (ctrl, ctrl_bytes) = bytes(|| Controller::new(&model, &plan, &settings).expect("controller"));

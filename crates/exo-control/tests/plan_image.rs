@@ -1,11 +1,13 @@
 //! The motion section of a firmware image (`exo_control::plan::image`): both nominal motions'
 //! plans come back equal, and a controller built from an image (model and plan sections) gives
-//! the host controller's commands bit for bit over each motion's knots; every truncation and the
+//! the host controller's commands bit for bit over each motion's knots; the knots are borrowed
+//! from an aligned section and copied from a misaligned one; every truncation and the
 //! corruptions a flash can hold are typed errors naming the value.
 #![cfg(feature = "std")]
 
 mod common;
 
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 use exo_control::controller::{Controller, ControllerSettings};
@@ -38,6 +40,30 @@ fn both_motions_come_back_equal() {
         assert_eq!(back, plan, "{file}");
         assert_eq!(encode(&back), bytes, "{file}: re-encoded");
         println!("{file}: motion section {} bytes", bytes.len());
+    }
+}
+
+/// `bytes` copied to an address `off` bytes past a multiple of 8.
+fn placed(bytes: &[u8], off: usize) -> (Vec<u8>, usize) {
+    let mut buf = vec![0u8; bytes.len() + 16];
+    let at = buf.as_ptr().align_offset(8) + off;
+    buf[at..at + bytes.len()].copy_from_slice(bytes);
+    (buf, at)
+}
+
+#[test]
+fn knots_are_borrowed_in_place_where_aligned_and_copied_elsewhere() {
+    for file in MOTIONS {
+        let plan = load(file).1.plan().expect("plan");
+        let bytes = encode(&plan);
+        for off in [0, 1, 4] {
+            let (buf, at) = placed(&bytes, off);
+            let (back, used) = decode(&buf[at..at + bytes.len()]).unwrap_or_else(|e| panic!("{file} +{off}: {e}"));
+            assert_eq!((used, &back), (bytes.len(), &plan), "{file} +{off}");
+            for d in &back.domains {
+                assert_eq!(matches!(d.knots, Cow::Borrowed(_)), off == 0, "{file} +{off}");
+            }
+        }
     }
 }
 
@@ -94,7 +120,8 @@ fn corrupted_values_are_named() {
     }
     let d0 = at;
     let nc = good[d0] as usize;
-    let knots = d0 + 1 + nc + 2 + 4;
+    let knots = (d0 + 1 + nc + 2 + 4).next_multiple_of(8);
+    let padding = knots - (d0 + 1 + nc + 2 + 4);
     let nan = f64::NAN.to_le_bytes().to_vec();
     let cases: Vec<(&str, usize, Vec<u8>, &str)> = vec![
         ("no domains", 0, 0u32.to_le_bytes().to_vec(), "domains"),
@@ -113,6 +140,10 @@ fn corrupted_values_are_named() {
             "knot times (not increasing)",
         ),
     ];
+    let mut cases = cases;
+    if padding > 0 {
+        cases.push(("a knot padding byte not zero", knots - 1, vec![1], "knot padding"));
+    }
     for (what, at, patch, field) in cases {
         let mut bytes = good.clone();
         bytes[at..at + patch.len()].copy_from_slice(&patch);

@@ -75,14 +75,23 @@ impl State {
             return Err(EXO_ERR_MOTION_SECTION);
         }
         let settings = controller_settings();
-        let estimator = BaseEstimator::from_plan(&model, &plan).map_err(of_control)?;
         // SAFETY: the caller's contract on `dst`; every field is written once, the controller
-        // straight from the constructor's result.
+        // straight from the constructor's result (and dropped again if the estimator fails, so
+        // that nothing stays written on `Err`).
         unsafe {
             match Controller::new(&model, &plan, &settings) {
                 Ok(c) => ptr::addr_of_mut!((*dst).controller).write(c),
                 Err(e) => return Err(of_control(e)),
             }
+            // After the controller: its construction's transient allocations are freed by then,
+            // so the estimator's workspace takes their room rather than adding to the peak.
+            let estimator = match BaseEstimator::from_plan(&model, &plan) {
+                Ok(e) => e,
+                Err(e) => {
+                    ptr::drop_in_place(ptr::addr_of_mut!((*dst).controller));
+                    return Err(of_control(e));
+                }
+            };
             ptr::addr_of_mut!((*dst).model).write(model);
             ptr::addr_of_mut!((*dst).estimator).write(estimator);
             ptr::addr_of_mut!((*dst).torque_max).write(settings.domain.torque_max_nm);

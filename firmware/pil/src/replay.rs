@@ -1,10 +1,11 @@
 //! The controller built from a firmware image and run over a trace, one tick a record.
 //!
-//! Construction allocates (through `alloc`: the plan the motion section unpacks into, the
-//! controller's domain controllers, solvers and workspaces); a tick allocates nothing. The plan
-//! is dropped once the controller and the estimator are built: only they and the model stay.
-//! The controller (56 kB by value) is kept on the heap, so a `Replay` is small wherever it is
-//! kept and the ticks' stack starts just below its owner's frame.
+//! Construction allocates (through `alloc`: the plan's parts the motion section decodes into,
+//! its knots read in place from the image; the controller's domain controllers, solvers and
+//! workspaces); a tick allocates nothing. The plan is dropped once the controller and the
+//! estimator are built: only they and the model stay. The controller is kept on the heap, so a
+//! `Replay` is small wherever it is kept and the ticks' stack starts just below its owner's
+//! frame.
 
 use alloc::boxed::Box;
 use core::fmt;
@@ -58,12 +59,14 @@ impl Replay {
         let (model, _) = model_image::decode(model_bytes).map_err(ReplayError::Model)?;
         let plan_bytes = image.section(Tag::Motion).map_err(ReplayError::Image)?;
         let (plan, _) = exo_control::plan::image::decode(plan_bytes).map_err(ReplayError::Plan)?;
-        let estimator = BaseEstimator::from_plan(&model, &plan).map_err(ReplayError::Control)?;
-        // Straight from the constructor's result into the heap: one 56 kB value on the stack.
+        // Straight from the constructor's result into the heap: one value on the stack.
         let controller = match Controller::new(&model, &plan, &ControllerSettings::default()) {
             Ok(c) => Box::write(Box::new_uninit(), c),
             Err(e) => return Err(ReplayError::Control(e)),
         };
+        // After the controller: its construction's transient allocations are freed by then, so
+        // the estimator's workspace takes their room rather than adding to the heap's peak.
+        let estimator = BaseEstimator::from_plan(&model, &plan).map_err(ReplayError::Control)?;
         Ok(Replay { model, estimator, controller })
     }
 

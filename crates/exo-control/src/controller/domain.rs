@@ -184,6 +184,16 @@ impl DomainStage {
     }
 
     fn build(setup: &Setup<'_>, reference: Reference, ws: &mut Workspace) -> Result<Box<DomainStage>, ControlError> {
+        let mut stage = Self::boxed(setup, reference, ws)?;
+        stage.asm.set_up(setup, ws)?;
+        Ok(stage)
+    }
+
+    /// The stage of [`Assembly::new`], boxed. Not inlined: its frame (the value and its
+    /// `Result`, kB) is gone before the set-up's assembly runs, so construction's stack stays
+    /// within a tick's.
+    #[inline(never)]
+    fn boxed(setup: &Setup<'_>, reference: Reference, ws: &mut Workspace) -> Result<Box<DomainStage>, ControlError> {
         let asm = Assembly::new(setup, reference, ws)?;
         let soft_outputs = setup.settings.soft_outputs;
         Ok(Box::new(DomainStage { law: setup.law, asm, soft_outputs, solvers: None }))
@@ -228,7 +238,7 @@ impl DomainController {
         settings: &DomainSettings,
     ) -> Result<DomainController, ControlError> {
         check_su(model, domain, &outputs, &bezier)?;
-        let mut ws = Box::new(Workspace::new(model, &domain.contacts)?);
+        let mut ws = Workspace::new(model, &domain.contacts)?;
         let stage = DomainStage::su(&mut ws, model, domain, plan, polygon, outputs, bezier, settings)?;
         Self::new(stage, ws, settings)
     }
@@ -246,7 +256,7 @@ impl DomainController {
         check_finite("target_q", target_q, NV)?;
         sp.validate()?;
         OutputSet::SetPoint.check_model(model)?;
-        let mut ws = Box::new(Workspace::new(model, &SP_CONTACTS)?);
+        let mut ws = Workspace::new(model, &SP_CONTACTS)?;
         let stage = DomainStage::sp(&mut ws, model, plan, target_q, settings, sp)?;
         Self::new(stage, ws, settings)
     }
@@ -309,7 +319,7 @@ impl DomainController {
         build: impl FnOnce(&mut Workspace) -> Result<Box<DomainStage>, ControlError>,
         settings: &DomainSettings,
     ) -> Result<DomainController, ControlError> {
-        let mut ws = Box::new(Workspace::new(model, contacts)?);
+        let mut ws = Workspace::new(model, contacts)?;
         let stage = build(&mut ws)?;
         Self::new(stage, ws, settings)
     }

@@ -24,6 +24,9 @@
 //! [`NC_MAX`] = 15 with zero rows (and the padded block of J D^-1 J^T with the identity, so the
 //! padded Gamma entries are exactly zero). Allocation-free after [`ContactElimination::new`].
 
+use core::mem::MaybeUninit;
+use core::ptr::addr_of_mut;
+
 use exo_dynamics::{crba, frame_jacobian, frame_jdot_qdot, frame_placement, nonlinear_effects, Data, FrameId, Model};
 use nalgebra::{DMatrixViewMut, Matrix3, SMatrix, SVector, Vector3};
 
@@ -140,28 +143,70 @@ impl ContactElimination {
     /// The elimination for a domain with `contacts` (Gamma order: right foot, left foot, then
     /// optionally the chair; each at most once) on the 18-coordinate exo `model`.
     pub fn new(model: &Model, contacts: &[Contact]) -> Result<Self, ControlError> {
-        Ok(ContactElimination {
-            layout: ContactLayout::new(model, contacts)?,
-            data: Data::new(model),
-            d: SMatrix::zeros(),
-            h: SVector::zeros(),
-            j: SMatrix::zeros(),
-            jdot_qdot: SVector::zeros(),
-            j_ext: SMatrix::zeros(),
-            rotation: Matrix3::identity(),
-            positions: [Vector3::zeros(); 3],
-            orientations: [Matrix3::identity(); 3],
-            top: Vector3::zeros(),
-            g0: SVector::zeros(),
-            gx: SMatrix::zeros(),
-            a0: SVector::zeros(),
-            ax: SMatrix::zeros(),
-            frame_jac: SMatrix::zeros(),
-            chol_d: LowerFactor::new(),
-            chol_m: LowerFactor::new(),
-            w: SMatrix::zeros(),
-            v: SMatrix::zeros(),
-        })
+        let layout = ContactLayout::new(model, contacts)?;
+        let mut e = MaybeUninit::<Self>::uninit();
+        // SAFETY: `e` is valid for writes and aligned; `write_in_place` writes every field.
+        unsafe {
+            Self::write_in_place(e.as_mut_ptr(), model, layout);
+            Ok(e.assume_init())
+        }
+    }
+
+    /// Writes the elimination of the checked `layout` on `model` into `dst`, field by field in
+    /// place: the 19 kB value never passes through the stack (construction's stack is part of a
+    /// firmware's RAM). The same value as [`ContactElimination::new`]'s.
+    ///
+    /// # Safety
+    /// `dst` must be valid for writes and aligned; what it held is overwritten, not dropped.
+    pub(crate) unsafe fn write_in_place(dst: *mut Self, model: &Model, layout: ContactLayout) {
+        // Every field is named here, so a field added and not written below does not compile.
+        let _all_written = |e: &Self| {
+            let Self {
+                data: _,
+                layout: _,
+                d: _,
+                h: _,
+                j: _,
+                jdot_qdot: _,
+                j_ext: _,
+                rotation: _,
+                positions: _,
+                orientations: _,
+                top: _,
+                g0: _,
+                gx: _,
+                a0: _,
+                ax: _,
+                frame_jac: _,
+                chol_d: _,
+                chol_m: _,
+                w: _,
+                v: _,
+            } = e;
+        };
+        // SAFETY: the caller's: `dst` is valid for writes and aligned, so is each field's place.
+        unsafe {
+            addr_of_mut!((*dst).layout).write(layout);
+            addr_of_mut!((*dst).data).write(Data::new(model));
+            addr_of_mut!((*dst).d).write(SMatrix::zeros());
+            addr_of_mut!((*dst).h).write(SVector::zeros());
+            addr_of_mut!((*dst).j).write(SMatrix::zeros());
+            addr_of_mut!((*dst).jdot_qdot).write(SVector::zeros());
+            addr_of_mut!((*dst).j_ext).write(SMatrix::zeros());
+            addr_of_mut!((*dst).rotation).write(Matrix3::identity());
+            addr_of_mut!((*dst).positions).write([Vector3::zeros(); 3]);
+            addr_of_mut!((*dst).orientations).write([Matrix3::identity(); 3]);
+            addr_of_mut!((*dst).top).write(Vector3::zeros());
+            addr_of_mut!((*dst).g0).write(SVector::zeros());
+            addr_of_mut!((*dst).gx).write(SMatrix::zeros());
+            addr_of_mut!((*dst).a0).write(SVector::zeros());
+            addr_of_mut!((*dst).ax).write(SMatrix::zeros());
+            addr_of_mut!((*dst).frame_jac).write(SMatrix::zeros());
+            addr_of_mut!((*dst).chol_d).write(LowerFactor::new());
+            addr_of_mut!((*dst).chol_m).write(LowerFactor::new());
+            addr_of_mut!((*dst).w).write(SMatrix::zeros());
+            addr_of_mut!((*dst).v).write(SMatrix::zeros());
+        }
     }
 
     /// Switches to another domain's contacts (a layout of the same model): every term is

@@ -2,6 +2,8 @@
 
 mod active_set;
 
+use alloc::boxed::Box;
+
 use super::ldp::{dot, Ldp};
 use super::settings::EmbeddedSettings;
 use super::status::{EmbeddedQpError, EmbeddedStatus};
@@ -107,6 +109,26 @@ impl EmbeddedQp {
         })
     }
 
+    /// [`EmbeddedQp::new`] built in place on the heap: its 32 kB never pass through the stack,
+    /// whose high-water mark at construction is part of a firmware's RAM.
+    pub fn new_boxed(
+        n: usize,
+        m_eq: usize,
+        m_in: usize,
+        settings: &EmbeddedSettings,
+    ) -> Result<Box<Self>, EmbeddedQpError> {
+        check_capacity(n, m_eq, m_in)?;
+        settings.validate()?;
+        // SAFETY: all-zero bytes are a valid `EmbeddedQp`: its fields (and those of `Ldp`,
+        // `WorkingSet`, `EmbeddedSettings`, `EmbeddedInfo`) are integers, bools, f64s, arrays of
+        // them, and `EmbeddedStatus`, `repr(u8)` with `Unsolved` = 0.
+        let mut qp = unsafe { Box::<Self>::new_zeroed().assume_init() };
+        qp.settings = *settings;
+        // Every other field as `new` sets it (`warm` is zero).
+        qp.reset(n, m_eq, m_in)?;
+        Ok(qp)
+    }
+
     /// Makes this the solver of a new QP of `n` variables, `m_eq` equality and `m_in` inequality
     /// rows, as [`EmbeddedQp::new`] would build it (no data, no warm start), in place: one
     /// storage serves QPs of different shapes in turn. On error nothing changes.
@@ -132,20 +154,63 @@ impl EmbeddedQp {
     /// anything is written, so on error the previous data stay. The warm start is kept.
     pub fn update(&mut self, data: &EmbeddedQpData<'_>) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
+        self.load(data, (m_eq * n, m_in * n), |a| {
+            let rows = data.a_eq.chunks_exact(n).chain(data.a_in.chunks_exact(n));
+            for (dst, src) in a.iter_mut().zip(rows) {
+                dst[..n].copy_from_slice(src);
+            }
+        })
+    }
+
+    /// [`EmbeddedQp::update`] with A_eq and A_in sparse: `data.a_eq` and `data.a_in` are the
+    /// values at the row-major positions `at_eq` and `at_in` (a position past the rows is
+    /// dropped), written straight into the solver's rows, so that no dense copy of them is kept
+    /// beside the solver. The other positions keep their values: zero since
+    /// [`EmbeddedQp::reset`], when every update gives the same positions (a QP pattern's).
+    pub fn update_sparse(
+        &mut self,
+        data: &EmbeddedQpData<'_>,
+        at_eq: &[u16],
+        at_in: &[u16],
+    ) -> Result<(), EmbeddedQpError> {
+        let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
+        self.load(data, (at_eq.len(), at_in.len()), |a| {
+            let at = |k: u16| (usize::from(k) / n, usize::from(k) % n);
+            for (&k, &v) in at_eq.iter().zip(data.a_eq) {
+                let (r, c) = at(k);
+                if r < m_eq {
+                    a[r][c] = v;
+                }
+            }
+            for (&k, &v) in at_in.iter().zip(data.a_in) {
+                let (r, c) = at(k);
+                if r < m_in {
+                    a[m_eq + r][c] = v;
+                }
+            }
+        })
+    }
+
+    /// An update: every slice checked (A_eq's and A_in's `a_len` long), P factored, then A's
+    /// rows written by `rows` and everything transformed.
+    fn load(
+        &mut self,
+        data: &EmbeddedQpData<'_>,
+        a_len: (usize, usize),
+        rows: impl FnOnce(&mut [[f64; MAX_VARS]; MAX_ROWS]),
+    ) -> Result<(), EmbeddedQpError> {
+        let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
         check("p", data.p, n * (n + 1) / 2)?;
         check("q", data.q, n)?;
-        check("a_eq", data.a_eq, m_eq * n)?;
+        check("a_eq", data.a_eq, a_len.0)?;
         check("b_eq", data.b_eq, m_eq)?;
-        check("a_in", data.a_in, m_in * n)?;
+        check("a_in", data.a_in, a_len.1)?;
         check("b_in", data.b_in, m_in)?;
         let p = Ldp::symmetric(data.p, n);
         let l = Ldp::cholesky(&p, n).map_err(|column| EmbeddedQpError::NotPositiveDefinite { column })?;
         self.p = p;
         self.q[..n].copy_from_slice(data.q);
-        let rows = data.a_eq.chunks_exact(n).chain(data.a_in.chunks_exact(n));
-        for (dst, src) in self.a.iter_mut().zip(rows) {
-            dst[..n].copy_from_slice(src);
-        }
+        rows(&mut self.a);
         self.b[..m_eq].copy_from_slice(data.b_eq);
         self.b[m_eq..m_eq + m_in].copy_from_slice(data.b_in);
         self.ldp.transform(&l, &self.q, &self.a, &self.b);

@@ -10,9 +10,11 @@
 /// and no dual infeasibility (P is positive definite, so the objective is bounded below).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
+// u8 with `Unsolved` = 0: `EmbeddedQp::new_boxed` starts from zeroed memory.
+#[repr(u8)]
 pub enum EmbeddedStatus {
     /// No solve has run on the current data.
-    Unsolved,
+    Unsolved = 0,
     /// The KKT conditions hold to the settings' tolerances, and x meets every row.
     Solved,
     /// The rows admit no x: [`EmbeddedQp::certificate`](super::EmbeddedQp::certificate) gives

@@ -2,6 +2,8 @@
 //! (eq. 29) and Bezier fits (eq. 45) in the fixed-capacity types of [`crate::outputs`] and
 //! [`crate::bezier`]. The loader knows those no_std types; they do not know the loader.
 
+use std::borrow::Cow;
+
 use super::domain::{Bezier, Domain, Knot, VirtualConstraints};
 use super::loader::Motion;
 use crate::bezier::BezierOutputs;
@@ -11,7 +13,7 @@ use crate::plan::{DomainPlan, Plan, PlanKnot};
 impl Motion {
     /// The plan the controller is built from (the meta's user mass, friction and support
     /// polygons; each domain's contacts, guard, polygon, knots, outputs and Bezier fit).
-    pub fn plan(&self) -> Result<Plan, OutputError> {
+    pub fn plan(&self) -> Result<Plan<'static>, OutputError> {
         Ok(Plan {
             domains: self.domains.iter().map(Domain::plan).collect::<Result<_, _>>()?,
             user_mass_kg: self.meta.user.mass_kg,
@@ -23,12 +25,12 @@ impl Motion {
 
 impl Domain {
     /// This domain's part of [`Motion::plan`].
-    pub fn plan(&self) -> Result<DomainPlan, OutputError> {
+    pub fn plan(&self) -> Result<DomainPlan<'static>, OutputError> {
         Ok(DomainPlan {
             contacts: self.contacts.clone(),
             guard: self.guard,
             zmp_polygon: self.zmp_polygon,
-            knots: self.knots.iter().map(Knot::plan).collect(),
+            knots: Cow::Owned(self.knots.iter().map(Knot::plan).collect()),
             virtual_constraints: self.virtual_constraints.to_outputs()?,
             bezier: self.bezier.to_outputs()?,
         })

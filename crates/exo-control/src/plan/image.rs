@@ -2,20 +2,29 @@
 //! writes every value the controller is built from, [`decode`] builds the same plan back from a
 //! byte slice (flash), bit for bit, checking each value as the MCAP loader does.
 //!
-//! Layout, little-endian, no padding (each value is copied out of the slice):
+//! The knots (most of a motion's bytes) are read in place: on a little-endian target, where
+//! they lie 8-byte aligned in memory (an image in flash, whose sections start on multiples of
+//! 8), the plan borrows them from the slice, checked but not copied; elsewhere (a misaligned
+//! copy of an image, a big-endian host) they are copied out, the same values. The rest of the
+//! plan (contacts, outputs, Bezier fits, polygons: 3-5 kB) is decoded onto the heap.
+//!
+//! Layout, little-endian, unaligned but for the knots (each other value is copied out):
 //! - `u32` domains (1..=[`MAX_DOMAINS`]), `f64` user mass, `f64 x 3` friction (mu feet, mu
 //!   chair, gamma feet), the five support polygons in [`SupportPolygon::ALL`]'s order, each a
 //!   `u32` vertex count (3..=[`MAX_VERTICES`]) and its `[x, y]` pairs;
 //! - per domain: `u8` contacts (1..=3) and their codes (0 right foot, 1 left foot, 2 chair),
 //!   `u8` guard (0 chair Fz = 0, 1 ZMP in the feet polygon, 2 end), `u8` ZMP polygon (0
-//!   sp_both_opt, 1 sp_feet_opt), `u32` knots (2..=[`MAX_KNOTS`]) of 52 `f64` each (t, q 18,
-//!   qdot 18, u 12, zeta 3), the virtual constraints (`u8` outputs, their H0 rows of 18 `f64`,
+//!   sp_both_opt, 1 sp_feet_opt), `u32` knots (2..=[`MAX_KNOTS`]), zero bytes to the next
+//!   multiple of 8 from the section's start, the knots of 52 `f64` each (t, q 18, qdot 18, u 12,
+//!   zeta 3: a [`PlanKnot`]'s bytes), the virtual constraints (`u8` outputs, their H0 rows of 18 `f64`,
 //!   `u16` quadratic terms of `u8` row, `u8` i, `u8` j, `f64` coefficient) and the Bezier fit
 //!   (`u8` rows, `u8` coefficients a row, `f64` start, `f64` duration, the coefficients row by
 //!   row).
 
+use alloc::borrow::Cow;
 use alloc::vec::Vec;
 use core::fmt;
+use core::mem::{align_of, size_of};
 
 use exo_dynamics::{EXO_NQ, EXO_NU};
 
@@ -33,6 +42,9 @@ pub const MAX_VERTICES: usize = 64;
 pub const MAX_KNOTS: usize = 4096;
 /// `f64` values of one knot.
 const KNOT_VALUES: usize = 1 + 2 * EXO_NQ + EXO_NU + 3;
+/// The knots' alignment from the section's start.
+const KNOT_ALIGN: usize = 8;
+const _: () = assert!(size_of::<PlanKnot>() == 8 * KNOT_VALUES && align_of::<PlanKnot>() <= KNOT_ALIGN);
 
 /// Why bytes are not a plan; `offset` is where in the section the reader stood.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -123,7 +135,8 @@ pub fn encode(plan: &Plan) -> Vec<u8> {
         out.push(guard_code(d.guard));
         out.push(zmp_code(d.zmp_polygon));
         out.extend_from_slice(&(d.knots.len() as u32).to_le_bytes());
-        for k in &d.knots {
+        out.resize(out.len().next_multiple_of(KNOT_ALIGN), 0);
+        for k in d.knots.iter() {
             f64s(&mut out, &[k.t]);
             f64s(&mut out, &k.q);
             f64s(&mut out, &k.qdot);
@@ -154,7 +167,7 @@ pub fn encode(plan: &Plan) -> Vec<u8> {
 }
 
 /// The plan in `bytes` and the number of bytes it took (the rest is not read).
-pub fn decode(bytes: &[u8]) -> Result<(Plan, usize), PlanImageError> {
+pub fn decode(bytes: &[u8]) -> Result<(Plan<'_>, usize), PlanImageError> {
     let mut r = Reader { bytes, at: 0, domain: 0 };
     let n = r.u32("domains")? as usize;
     if n == 0 || n > MAX_DOMAINS {
@@ -199,7 +212,7 @@ struct Reader<'a> {
     domain: usize,
 }
 
-impl Reader<'_> {
+impl<'a> Reader<'a> {
     fn array<const N: usize>(&mut self, field: &'static str) -> Result<[u8; N], PlanImageError> {
         let s = self
             .at
@@ -236,7 +249,7 @@ impl Reader<'_> {
         }
     }
 
-    fn domain(&mut self) -> Result<DomainPlan, PlanImageError> {
+    fn domain(&mut self) -> Result<DomainPlan<'a>, PlanImageError> {
         let nc = self.u8("contacts")? as usize;
         if !(1..=3).contains(&nc) {
             return Err(self.bad("contacts"));
@@ -265,23 +278,66 @@ impl Reader<'_> {
         if !(2..=MAX_KNOTS).contains(&nk) {
             return Err(self.bad("knots"));
         }
-        let mut knots: Vec<PlanKnot> = Vec::with_capacity(nk);
-        for _ in 0..nk {
-            let v = self.finite::<KNOT_VALUES>("knot")?;
-            let mut k =
-                PlanKnot { t: v[0], q: [0.0; EXO_NQ], qdot: [0.0; EXO_NQ], u: [0.0; EXO_NU], zeta_torso: [0.0; 3] };
-            k.q.copy_from_slice(&v[1..1 + EXO_NQ]);
-            k.qdot.copy_from_slice(&v[1 + EXO_NQ..1 + 2 * EXO_NQ]);
-            k.u.copy_from_slice(&v[1 + 2 * EXO_NQ..1 + 2 * EXO_NQ + EXO_NU]);
-            k.zeta_torso.copy_from_slice(&v[1 + 2 * EXO_NQ + EXO_NU..]);
-            if knots.last().is_some_and(|last| k.t <= last.t) {
-                return Err(self.bad("knot times (not increasing)"));
+        while self.at % KNOT_ALIGN != 0 {
+            if self.u8("knot padding")? != 0 {
+                return Err(self.bad("knot padding"));
             }
-            knots.push(k);
         }
+        let knots = self.knots(nk)?;
         let virtual_constraints = self.virtual_constraints()?;
         let bezier = self.bezier()?;
         Ok(DomainPlan { contacts, guard, zmp_polygon, knots, virtual_constraints, bezier })
+    }
+
+    /// `n` knots at the cursor: borrowed where their bytes are [`PlanKnot`]s in place, copied
+    /// out otherwise (module docs); each finite, their times increasing.
+    fn knots(&mut self, n: usize) -> Result<Cow<'a, [PlanKnot]>, PlanImageError> {
+        let start = self.at;
+        let bytes: &'a [u8] = self.bytes;
+        let raw = n
+            .checked_mul(size_of::<PlanKnot>())
+            .and_then(|len| bytes.get(start..start.checked_add(len)?))
+            .ok_or(PlanImageError::Truncated { field: "knot", offset: start })?;
+        // SAFETY: `PlanKnot` is `repr(C)` of 52 `f64` with no padding (the assertion by
+        // `KNOT_ALIGN`), and every bit pattern is an `f64`: any aligned run of its size in `raw`
+        // is a valid `PlanKnot`. `align_to` puts only aligned, whole values in the middle part.
+        let (head, in_place, _) = unsafe { raw.align_to::<PlanKnot>() };
+        let knots = if cfg!(target_endian = "little") && head.is_empty() && in_place.len() == n {
+            Cow::Borrowed(in_place)
+        } else {
+            let mut copied = Vec::with_capacity(n);
+            for _ in 0..n {
+                copied.push(self.knot()?);
+            }
+            self.at = start;
+            Cow::Owned(copied)
+        };
+        for (i, k) in knots.iter().enumerate() {
+            self.at = start + i * size_of::<PlanKnot>();
+            let values = [&[k.t][..], &k.q, &k.qdot, &k.u, &k.zeta_torso];
+            if !values.iter().all(|v| v.iter().all(|x| x.is_finite())) {
+                return Err(self.bad("knot"));
+            }
+            if i > 0 && knots.get(i - 1).is_some_and(|last| k.t <= last.t) {
+                return Err(self.bad("knot times (not increasing)"));
+            }
+        }
+        self.at = start + raw.len();
+        Ok(knots)
+    }
+
+    /// One knot copied out of the bytes at the cursor (its values' finiteness unchecked).
+    fn knot(&mut self) -> Result<PlanKnot, PlanImageError> {
+        let mut v = [0.0; KNOT_VALUES];
+        for x in &mut v {
+            *x = f64::from_le_bytes(self.array::<8>("knot")?);
+        }
+        let mut k = PlanKnot { t: v[0], q: [0.0; EXO_NQ], qdot: [0.0; EXO_NQ], u: [0.0; EXO_NU], zeta_torso: [0.0; 3] };
+        k.q.copy_from_slice(&v[1..1 + EXO_NQ]);
+        k.qdot.copy_from_slice(&v[1 + EXO_NQ..1 + 2 * EXO_NQ]);
+        k.u.copy_from_slice(&v[1 + 2 * EXO_NQ..1 + 2 * EXO_NQ + EXO_NU]);
+        k.zeta_torso.copy_from_slice(&v[1 + 2 * EXO_NQ + EXO_NU..]);
+        Ok(k)
     }
 
     fn virtual_constraints(&mut self) -> Result<VirtualConstraints, PlanImageError> {

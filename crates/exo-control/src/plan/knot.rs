@@ -3,8 +3,10 @@
 
 use exo_dynamics::{EXO_NQ, EXO_NU};
 
-/// One knot of a domain's plan.
+/// One knot of a domain's plan. `repr(C)`, 52 `f64` and no padding: the firmware image's
+/// knots are these bytes, read in place ([`super::image`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct PlanKnot {
     /// Time from the start of the motion, s.
     pub t: f64,

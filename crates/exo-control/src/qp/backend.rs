@@ -48,8 +48,7 @@ pub struct QpSolver {
 enum Inner {
     #[cfg(feature = "std")]
     Clarabel(Qp),
-    // Boxed: the embedded solver's fixed-capacity storage is 32 kB.
-    Embedded(Box<Dense>),
+    Embedded(Dense),
 }
 
 /// The rows a solve of the embedded solver starts from ([`QpSolver::warm_start`]).
@@ -59,16 +58,17 @@ pub(crate) struct WarmStart {
     n: usize,
 }
 
-/// The embedded solver with the pattern's scatter into its dense storage.
+/// The embedded solver with the pattern's scatter into its dense storage: P's upper triangle
+/// here, A's rows straight into the solver's own (one dense copy of the rows).
 struct Dense {
-    qp: EmbeddedQp,
-    /// Per value of P, A_eq and A_in (the pattern's order), its index in `p`, `a_eq`, `a_in`.
+    /// Boxed: the solver's fixed-capacity storage is 32 kB.
+    qp: Box<EmbeddedQp>,
+    /// Per value of P, A_eq and A_in (the pattern's order), its index in `p` (P's upper triangle
+    /// row by row), A_eq and A_in (row-major).
     at_p: Vec<u16>,
     at_a_eq: Vec<u16>,
     at_a_in: Vec<u16>,
     p: Vec<f64>,
-    a_eq: Vec<f64>,
-    a_in: Vec<f64>,
     /// The last update's P was not positive definite: the next solve reports it.
     singular: bool,
 }
@@ -89,17 +89,15 @@ impl QpSolver {
             QpBackend::Clarabel => Inner::Clarabel(Qp::new(pattern, data, settings)?),
             QpBackend::Embedded => {
                 let (n, m_eq, m_in) = (pattern.n(), pattern.m_eq(), pattern.m_in());
-                let qp = EmbeddedQp::new(n, m_eq, m_in, &EmbeddedSettings::default()).map_err(embedded_err)?;
-                let mut d = Box::new(Dense {
+                let qp = EmbeddedQp::new_boxed(n, m_eq, m_in, &EmbeddedSettings::default()).map_err(embedded_err)?;
+                let mut d = Dense {
                     qp,
                     at_p: Vec::new(),
                     at_a_eq: Vec::new(),
                     at_a_in: Vec::new(),
                     p: Vec::new(),
-                    a_eq: Vec::new(),
-                    a_in: Vec::new(),
                     singular: false,
-                });
+                };
                 d.reserve(pattern);
                 d.scatter_of(pattern);
                 d.update(data)?;
@@ -207,10 +205,7 @@ impl Dense {
         grow(&mut self.at_p, pattern.p.len());
         grow(&mut self.at_a_eq, pattern.a_eq.len());
         grow(&mut self.at_a_in, pattern.a_in.len());
-        let dense = |v: &mut Vec<f64>, len: usize| v.reserve(len.saturating_sub(v.len()));
-        dense(&mut self.p, n * (n + 1) / 2);
-        dense(&mut self.a_eq, pattern.m_eq() * n);
-        dense(&mut self.a_in, pattern.m_in() * n);
+        self.p.reserve((n * (n + 1) / 2).saturating_sub(self.p.len()));
     }
 
     /// The scatter of `pattern` into zeroed dense storage (allocation-free within the room
@@ -226,13 +221,8 @@ impl Dense {
         self.at_a_eq.extend(pattern.a_eq.iter().map(|&(r, c)| at(r * n + c)));
         self.at_a_in.clear();
         self.at_a_in.extend(pattern.a_in.iter().map(|&(r, c)| at(r * n + c)));
-        let zeros = |v: &mut Vec<f64>, len: usize| {
-            v.clear();
-            v.resize(len, 0.0);
-        };
-        zeros(&mut self.p, n * (n + 1) / 2);
-        zeros(&mut self.a_eq, pattern.m_eq() * n);
-        zeros(&mut self.a_in, pattern.m_in() * n);
+        self.p.clear();
+        self.p.resize(n * (n + 1) / 2, 0.0);
     }
 
     /// [`QpSolver::retarget`] of the embedded backend.
@@ -241,9 +231,7 @@ impl Dense {
         let room = pattern.p.len() <= self.at_p.capacity()
             && pattern.a_eq.len() <= self.at_a_eq.capacity()
             && pattern.a_in.len() <= self.at_a_in.capacity()
-            && n * (n + 1) / 2 <= self.p.capacity()
-            && m_eq * n <= self.a_eq.capacity()
-            && m_in * n <= self.a_in.capacity();
+            && n * (n + 1) / 2 <= self.p.capacity();
         if !room {
             return Err(QpError::BadSetting { field: "qp: retarget beyond the reserved pattern" });
         }
@@ -273,19 +261,17 @@ impl Dense {
             }
         }
         scatter(&mut self.p, &self.at_p, data.p);
-        scatter(&mut self.a_eq, &self.at_a_eq, data.a_eq);
-        scatter(&mut self.a_in, &self.at_a_in, data.a_in);
-        let dense = EmbeddedQpData {
+        let dense_p = EmbeddedQpData {
             p: &self.p,
             q: data.q,
-            a_eq: &self.a_eq,
+            a_eq: data.a_eq,
             b_eq: data.b_eq,
-            a_in: &self.a_in,
+            a_in: data.a_in,
             b_in: data.b_in,
         };
         // A P the factorisation refuses is the solve's failure, not the update's: the
         // controller's fallbacks take it as they take an unsolved QP.
-        match self.qp.update(&dense) {
+        match self.qp.update_sparse(&dense_p, &self.at_a_eq, &self.at_a_in) {
             Ok(()) => {
                 self.singular = false;
                 Ok(())

@@ -99,7 +99,7 @@ pub(super) struct Setup<'a> {
     /// The polygon the ZMP is kept in.
     pub polygon: &'a [[f64; 2]],
     /// The plan's user mass and friction.
-    pub plan: &'a Plan,
+    pub plan: &'a Plan<'a>,
     /// The settings.
     pub settings: &'a DomainSettings,
     /// The state the QP is set up at: t, q, qdot.
@@ -107,12 +107,12 @@ pub(super) struct Setup<'a> {
 }
 
 impl Assembly {
-    /// The stage of `setup`, regulating to `reference`, built on `ws` (the workspace of the
-    /// setup's model, grown to the stage's lengths): its values at the set-up state (left in
-    /// `ws`), and (not with [`DomainSettings::soft_outputs`]) the reduction of its equality rows
-    /// chosen there.
+    /// The stage of `setup`, regulating to `reference`, on `ws` (the workspace of the setup's
+    /// model, laid out for the stage and grown to its lengths); [`Assembly::set_up`] completes
+    /// it. Two steps so that the caller can box it in between: the value (kB) is then not on the
+    /// stack while the set-up's assembly runs below it.
     pub fn new(setup: &Setup<'_>, reference: Reference, ws: &mut Workspace) -> Result<Self, ControlError> {
-        let Setup { law, model, contacts, polygon, plan, settings, start: (t0, q0, qdot0) } = *setup;
+        let Setup { law, model, contacts, polygon, plan, settings, .. } = *setup;
         settings.validate()?;
         let weight = plan.user_mass_kg * model.gravity().norm();
         if !(weight.is_finite() && weight > 0.0) {
@@ -149,7 +149,7 @@ impl Assembly {
             ..Lengths::default()
         };
         ws.fit(&len);
-        let mut asm = Assembly {
+        Ok(Assembly {
             layout,
             rows,
             reference,
@@ -163,24 +163,32 @@ impl Assembly {
             ny,
             m_dense,
             len,
-            // Replaced below, once A_eq at the set-up state is known.
+            // Replaced by `set_up`, once A_eq at the set-up state is known.
             reduction: Reduction::placeholder(),
-        };
-        asm.assemble(ws, t0, q0, qdot0, None, None, false, None)?;
-        asm.fill_soft(ws);
-        ws.pattern.reserve_for(&asm.soft_pattern());
-        if !settings.soft_outputs {
-            asm.reduction = Reduction::new(&full, &ws.a_eq[..len.a_eq], &asm.torque_max).ok_or(NO_BASIS)?;
-            let reduced = asm.reduction.pattern();
-            (asm.len.p_z, asm.len.q_z, asm.len.a_z) = (reduced.nnz_p(), reduced.n(), reduced.nnz_a_in());
-            ws.fit(&asm.len);
+        })
+    }
+
+    /// Completes [`Assembly::new`] on the same `setup` and `ws`: its values at the set-up state
+    /// (left in `ws`), and (not with [`DomainSettings::soft_outputs`]) the reduction of its
+    /// equality rows chosen there.
+    pub fn set_up(&mut self, setup: &Setup<'_>, ws: &mut Workspace) -> Result<(), ControlError> {
+        let (t0, q0, qdot0) = setup.start;
+        self.assemble(ws, t0, q0, qdot0, None, None, false, None)?;
+        self.fill_soft(ws);
+        ws.pattern.reserve_for(&self.soft_pattern());
+        if !setup.settings.soft_outputs {
+            let full = pattern(self.ny, self.m_dense, false);
+            self.reduction = Reduction::new(&full, &ws.a_eq[..self.len.a_eq], &self.torque_max).ok_or(NO_BASIS)?;
+            let reduced = self.reduction.pattern();
+            (self.len.p_z, self.len.q_z, self.len.a_z) = (reduced.nnz_p(), reduced.n(), reduced.nnz_a_in());
+            ws.fit(&self.len);
             ws.pattern.reserve_for(&reduced);
-            if !asm.reduce(ws) {
+            if !self.reduce(ws) {
                 return Err(NO_BASIS);
             }
         }
-        asm.reduction.fill_pattern(&mut ws.pattern);
-        Ok(asm)
+        self.reduction.fill_pattern(&mut ws.pattern);
+        Ok(())
     }
 
     /// The soft-equality QP's pattern (allocates: for the set-up).

@@ -4,7 +4,9 @@
 //! terms and the QP's values. Each stage takes the prefixes of the value buffers its pattern
 //! needs; the buffers are sized, while the stages are built, to the largest.
 
+use alloc::boxed::Box;
 use alloc::vec::Vec;
+use core::ptr::addr_of_mut;
 
 use exo_dynamics::Model;
 
@@ -69,32 +71,72 @@ pub(super) struct Lengths {
 
 impl Workspace {
     /// The workspace of `model` (cloned), its elimination laid out for `contacts`; empty value
-    /// buffers ([`Workspace::fit`] sizes them).
-    pub(super) fn new(model: &Model, contacts: &[Contact]) -> Result<Self, ControlError> {
-        Ok(Workspace {
-            elim: ContactElimination::new(model, contacts)?,
-            model: model.clone(),
-            rows: ContactRows::empty(),
-            terms: OutputTerms::new(),
-            desired: DesiredOutputs::new(),
-            tracking: TrackingError::new(),
-            y_cmd: [0.0; MAX_OUTPUTS],
-            law_reference: ([0.0; NU], [0.0; 3]),
-            p: Vec::new(),
-            q: Vec::new(),
-            a_eq: Vec::new(),
-            b_eq: Vec::new(),
-            a_in: Vec::new(),
-            b_in: Vec::new(),
-            p_soft: Vec::new(),
-            q_soft: Vec::new(),
-            p_z: Vec::new(),
-            q_z: Vec::new(),
-            a_z: Vec::new(),
-            b_z: Vec::new(),
-            a_full: Vec::new(),
-            pattern: QpPattern::new(0, 0, 0),
-        })
+    /// buffers ([`Workspace::fit`] sizes them). Built in place on the heap: its 27 kB never pass
+    /// through the stack, whose high-water mark at construction is part of a firmware's RAM.
+    pub(super) fn new(model: &Model, contacts: &[Contact]) -> Result<Box<Self>, ControlError> {
+        let layout = ContactLayout::new(model, contacts)?;
+        // Every field is named here, so a field added to `Workspace` and not written below does
+        // not compile.
+        let _all_written = |w: &Workspace| {
+            let Workspace {
+                model: _,
+                elim: _,
+                rows: _,
+                terms: _,
+                desired: _,
+                tracking: _,
+                y_cmd: _,
+                law_reference: _,
+                p: _,
+                q: _,
+                a_eq: _,
+                b_eq: _,
+                a_in: _,
+                b_in: _,
+                p_soft: _,
+                q_soft: _,
+                p_z: _,
+                q_z: _,
+                a_z: _,
+                b_z: _,
+                a_full: _,
+                pattern: _,
+            } = w;
+        };
+        let mut ws = Box::<Self>::new_uninit();
+        let p = ws.as_mut_ptr();
+        // SAFETY: `p` points to the box's memory, sized and aligned for a `Workspace`; each of its
+        // fields is written exactly once below (the literal in `Workspace`'s field order), and
+        // only then is the box taken as initialised.
+        unsafe {
+            addr_of_mut!((*p).model).write(model.clone());
+            ContactElimination::write_in_place(addr_of_mut!((*p).elim), model, layout);
+            addr_of_mut!((*p).rows).write(ContactRows::empty());
+            addr_of_mut!((*p).terms).write(OutputTerms::new());
+            addr_of_mut!((*p).desired).write(DesiredOutputs::new());
+            addr_of_mut!((*p).tracking).write(TrackingError::new());
+            addr_of_mut!((*p).y_cmd).write([0.0; MAX_OUTPUTS]);
+            addr_of_mut!((*p).law_reference).write(([0.0; NU], [0.0; 3]));
+            for v in [
+                addr_of_mut!((*p).p),
+                addr_of_mut!((*p).q),
+                addr_of_mut!((*p).a_eq),
+                addr_of_mut!((*p).b_eq),
+                addr_of_mut!((*p).a_in),
+                addr_of_mut!((*p).b_in),
+                addr_of_mut!((*p).p_soft),
+                addr_of_mut!((*p).q_soft),
+                addr_of_mut!((*p).p_z),
+                addr_of_mut!((*p).q_z),
+                addr_of_mut!((*p).a_z),
+                addr_of_mut!((*p).b_z),
+                addr_of_mut!((*p).a_full),
+            ] {
+                v.write(Vec::new());
+            }
+            addr_of_mut!((*p).pattern).write(QpPattern::new(0, 0, 0));
+            Ok(ws.assume_init())
+        }
     }
 
     /// Grows the buffers to hold a stage of lengths `n` (allocates: for the set-up).
