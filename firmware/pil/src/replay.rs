@@ -59,11 +59,8 @@ impl Replay {
         let (model, _) = model_image::decode(model_bytes).map_err(ReplayError::Model)?;
         let plan_bytes = image.section(Tag::Motion).map_err(ReplayError::Image)?;
         let (plan, _) = exo_control::plan::image::decode(plan_bytes).map_err(ReplayError::Plan)?;
-        // Straight from the constructor's result into the heap: one value on the stack.
-        let controller = match Controller::new(&model, &plan, &ControllerSettings::default()) {
-            Ok(c) => Box::write(Box::new_uninit(), c),
-            Err(e) => return Err(ReplayError::Control(e)),
-        };
+        let controller =
+            Controller::new_boxed(&model, &plan, &ControllerSettings::default()).map_err(ReplayError::Control)?;
         // After the controller: its construction's transient allocations are freed by then, so
         // the estimator's workspace takes their room rather than adding to the heap's peak.
         let estimator = BaseEstimator::from_plan(&model, &plan).map_err(ReplayError::Control)?;

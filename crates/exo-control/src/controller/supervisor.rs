@@ -218,6 +218,14 @@ struct Stage {
     continues: bool,
 }
 
+/// What [`Controller::new`] builds before the `Controller` itself: its stages, the live domain
+/// controller and the parked SP stage.
+struct Parts {
+    stages: Vec<Stage>,
+    live: DomainController,
+    sp: Box<DomainStage>,
+}
+
 /// The hybrid controller of a motion (module docs).
 pub struct Controller {
     settings: ControllerSettings,
@@ -252,6 +260,17 @@ impl Controller {
     /// it should be the motion's: `Motion::check_urdf` on the host). Builds every domain's QP
     /// and the SP QP (all allocation happens here).
     pub fn new(model: &Model, plan: &Plan, settings: &ControllerSettings) -> Result<Controller, ControlError> {
+        Self::new_boxed(model, plan, settings).map(|c| *c)
+    }
+
+    /// [`Controller::new`] on the heap: the stages are built first, then the `Controller` (kB)
+    /// straight into its box, so no `Controller` or `Result` of one is on the stack while the
+    /// stages' set-up runs (construction's stack is part of a firmware's RAM).
+    pub fn new_boxed(
+        model: &Model,
+        plan: &Plan,
+        settings: &ControllerSettings,
+    ) -> Result<Box<Controller>, ControlError> {
         if !(settings.chair_share_max.is_finite() && (0.0..=1.0).contains(&settings.chair_share_max)) {
             return Err(ControlError::BadSetting { field: "chair_share_max" });
         }
@@ -259,6 +278,13 @@ impl Controller {
             return Err(ControlError::BadSetting { field: "stop_phase" });
         }
         settings.watchdog.validate()?;
+        let parts = Self::stages(model, plan, settings)?;
+        Self::finish(parts, model, plan, settings)
+    }
+
+    /// The stages of [`Controller::new`], each domain's controller built and parked on the live
+    /// one, the SP stage last.
+    fn stages(model: &Model, plan: &Plan, settings: &ControllerSettings) -> Result<Parts, ControlError> {
         let last = plan.domains.last().ok_or(ControlError::NoKnots)?;
         let target = last.knots.last().ok_or(ControlError::NoKnots)?;
         let ds = &settings.domain;
@@ -324,6 +350,20 @@ impl Controller {
         let sp =
             live.park(|ws| DomainStage::sp(ws, model, plan, &target.q, &sp_settings, &settings.sp), &sp_settings)?;
         live.activate();
+        Ok(Parts { stages, live, sp })
+    }
+
+    /// The `Controller` of the built `parts`, boxed. Not inlined: its frame (the value, kB) is
+    /// not on the stack while the stages are built.
+    #[inline(never)]
+    fn finish(
+        parts: Parts,
+        model: &Model,
+        plan: &Plan,
+        settings: &ControllerSettings,
+    ) -> Result<Box<Controller>, ControlError> {
+        let Parts { stages, live, sp } = parts;
+        let ds = &settings.domain;
         let feet = HalfPlanes::from_polygon(plan.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
         let mut joint_limits = [(0.0, 0.0); NU];
         for (j, l) in joint_limits.iter_mut().enumerate() {
@@ -350,7 +390,7 @@ impl Controller {
             chair_force_n: f64::NAN,
             fault: None,
         };
-        Ok(Controller {
+        Ok(Box::new(Controller {
             settings: *settings,
             stages,
             sp: Some(sp),
@@ -371,7 +411,7 @@ impl Controller {
             )?,
             last_motion: None,
             command,
-        })
+        }))
     }
 
     /// One tick at time `t` (s, the motion's clock: the first tick starts the first domain).
