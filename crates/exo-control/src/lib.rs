@@ -34,27 +34,34 @@
 //! The core allocates through `alloc` while it is built and never after: a tick allocates
 //! nothing, its fallbacks included (exo-sim's tests/embedded_tick_allocations.rs on whole
 //! closed loops; tests/init_arena.rs). What a firmware's one-time init arena must hold:
-//! - the [`plan::Plan`]: per domain its contacts, knots (t, q, qdot, u*, zeta*), its virtual
-//!   constraints (their quadratic terms allocated, as many as there are) and Bezier fit, and
-//!   the five support polygons' vertices;
+//! - the [`plan::Plan`] decoded from the image: per domain its contacts, its virtual constraints
+//!   (their quadratic terms allocated, as many as there are) and Bezier fit, and the five
+//!   support polygons' vertices; its knots (t, q, qdot, u*, zeta*: most of its bytes) are
+//!   borrowed from the image in place ([`plan::image`]);
 //! - what `Controller::new` allocates on it: one domain controller for the stages of Fig. 5 (3
 //!   for each nominal motion, and SP), since one stage runs a tick. It holds what a tick writes
 //!   once: the one clone of the `exo_dynamics::Model` (12 kB), the contact elimination with the
 //!   one `exo_dynamics::Data` workspace (20.5 kB; the outputs' terms share it), the wrench rows,
 //!   the QP's value buffers sized to the largest stage, and on the embedded backend one boxed
-//!   fixed-capacity solver (32.8 kB) with its dense scatter, retargeted between the law's QP and
-//!   the soft-equality one and between the stages (each QP's warm start kept). Each stage, one
-//!   allocation a stage, keeps what is its own: its law, reference (outputs, Bezier, the knots'
-//!   feedforward), the spec of its wrench rows and the reduction of its equality rows (compact
-//!   indices); a switch re-targets the shared parts to it without allocating. On Clarabel each
-//!   stage keeps its own two solvers (a Clarabel solver is built for its pattern).
+//!   fixed-capacity solver (32.8 kB; the rows of A written into it straight from the pattern's
+//!   values), retargeted between the law's QP and the soft-equality one and between the stages
+//!   (each QP's warm start kept). Each stage, one allocation a stage, keeps what is its own: its
+//!   law, reference (outputs, Bezier, the knots' feedforward), the spec of its wrench rows and
+//!   the reduction of its equality rows (compact indices); a switch re-targets the shared parts
+//!   to it without allocating. On Clarabel each stage keeps its own two solvers (a Clarabel
+//!   solver is built for its pattern).
+//!
+//! The large values (the solver, the workspace and its elimination, the stages, the
+//! `Controller` itself with [`controller::Controller::new_boxed`]) are built in place on the
+//! heap or boxed before the set-up's assembly runs below them, so construction's stack stays
+//! near a tick's (on the Cortex-M7: 46 kB, a tick 35 kB; docs/firmware.md).
 //!
 //! Measured on the embedded backend (tests/init_arena.rs, this toolchain, to 2 %): the plan
-//! holds 19 813 bytes for chair-to-stand and 34 727 for chair-to-crouch-to-stand;
-//! `Controller::new` then allocates 692 097 and 692 113 bytes in all (what a bump arena that
-//! never frees needs), at most 252 608 and 252 624 live at once, and keeps 218 028 for both
-//! (the `Controller` itself is 7 680 bytes besides): with the plan, 237 841 and 252 755 bytes
-//! kept, under the 256 KiB (262 144) of DESIGN.md's RAM budget.
+//! decoded from an image holds 4 421 bytes for chair-to-stand and 6 471 for
+//! chair-to-crouch-to-stand; `Controller::new` then allocates 682 921 and 682 937 bytes in all
+//! (what a bump arena that never frees needs), at most 242 836 and 242 852 live at once, and
+//! keeps 206 740 for both (the `Controller` itself is 7 680 bytes besides): with the plan,
+//! 211 161 and 213 211 bytes kept, under the 256 KiB (262 144) of DESIGN.md's RAM budget.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
 // Panic-free library code (issue 8): no unwrap, expect or panic outside the tests; no indexing

@@ -8,7 +8,7 @@ mod common;
 
 use std::path::Path;
 
-use exo_control::image::{Image, ImageError, ImageWriter, Tag, MAGIC, MAX_SECTIONS};
+use exo_control::image::{Image, ImageError, ImageWriter, Tag, MAGIC, MAX_SECTIONS, VERSION};
 use exo_dynamics::model_image;
 use exo_dynamics::urdf::Base;
 use exo_dynamics::Model;
@@ -70,9 +70,12 @@ fn foreign_or_other_version_images_are_named() {
     let mut b = image();
     b[..8].copy_from_slice(b"NOTANIMG");
     assert_eq!(Image::parse(&b).unwrap_err(), ImageError::Magic);
-    let mut b = image();
-    b[8..12].copy_from_slice(&2u32.to_le_bytes());
-    assert_eq!(Image::parse(&b).unwrap_err(), ImageError::Version { found: 2 });
+    // Version 1 (the knots packed) and a later one.
+    for found in [1, VERSION + 1] {
+        let mut b = image();
+        b[8..12].copy_from_slice(&found.to_le_bytes());
+        assert_eq!(Image::parse(&b).unwrap_err(), ImageError::Version { found });
+    }
     let b = image();
     assert_eq!(&b[..8], &MAGIC);
 }

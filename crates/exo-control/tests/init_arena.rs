@@ -76,19 +76,19 @@ fn near(what: &str, got: usize, want: usize) {
 #[test]
 fn chair_to_stand_init_arena() {
     let (plan, ctrl) = arena("trajectories/chair_to_stand.mcap");
-    near("chair_to_stand plan, live", plan.live, 19_813);
-    near("chair_to_stand controller, total", ctrl.total, 692_097);
-    near("chair_to_stand controller, peak", ctrl.peak, 252_608);
-    near("chair_to_stand controller, live", ctrl.live, 218_028);
+    near("chair_to_stand plan, live", plan.live, 4_421);
+    near("chair_to_stand controller, total", ctrl.total, 682_921);
+    near("chair_to_stand controller, peak", ctrl.peak, 242_836);
+    near("chair_to_stand controller, live", ctrl.live, 206_740);
     fits("chair_to_stand", plan, ctrl);
 }
 
 #[test]
 fn chair_to_crouch_to_stand_init_arena() {
     let (plan, ctrl) = arena("trajectories/chair_to_crouch_to_stand.mcap");
-    near("chair_to_crouch_to_stand plan, live", plan.live, 34_727);
-    near("chair_to_crouch_to_stand controller, total", ctrl.total, 692_113);
-    near("chair_to_crouch_to_stand controller, peak", ctrl.peak, 252_624);
-    near("chair_to_crouch_to_stand controller, live", ctrl.live, 218_028);
+    near("chair_to_crouch_to_stand plan, live", plan.live, 6_471);
+    near("chair_to_crouch_to_stand controller, total", ctrl.total, 682_937);
+    near("chair_to_crouch_to_stand controller, peak", ctrl.peak, 242_852);
+    near("chair_to_crouch_to_stand controller, live", ctrl.live, 206_740);
     fits("chair_to_crouch_to_stand", plan, ctrl);
 }

@@ -10,10 +10,11 @@ use core::sync::atomic::{AtomicUsize, Ordering};
 use embedded_alloc::LlffHeap;
 
 /// The arena's bytes: what construction needs with room to spare. Measured (result.json's
-/// `ram.heap_high_water_bytes`): 282 364 bytes for chair-to-stand (the plan the image unpacks
-/// into while the controller is built on it, then the controller, boxed; exo-control's lib.rs,
-/// "Allocation"); the crouch's plan is 15 kB larger.
-pub const ARENA_BYTES: usize = 320 * 1024;
+/// `ram.heap_high_water_bytes`): 234 500 bytes for chair-to-stand and 235 900 for the crouch
+/// (the plan's parts the image decodes into, its knots read in place from flash, then the
+/// controller, boxed, and the estimator; exo-control's lib.rs, "Allocation"): 240 KiB leaves
+/// 9 860 bytes (4 %) over the larger.
+pub const ARENA_BYTES: usize = 240 * 1024;
 
 /// The byte the arena is painted with.
 const PAINT: u8 = 0xa5;

@@ -153,8 +153,8 @@ impl ContactElimination {
     }
 
     /// Writes the elimination of the checked `layout` on `model` into `dst`, field by field in
-    /// place: the 19 kB value never passes through the stack (construction's stack is part of a
-    /// firmware's RAM). The same value as [`ContactElimination::new`]'s.
+    /// place: the value (most of a workspace) never passes through the stack (construction's
+    /// stack is part of a firmware's RAM). The same value as [`ContactElimination::new`]'s.
     ///
     /// # Safety
     /// `dst` must be valid for writes and aligned; what it held is overwritten, not dropped.

@@ -82,6 +82,12 @@ fn fill_pattern(out: &mut QpPattern, ny: usize, m_dense: usize, dense_p: bool) {
     out.a_in.extend(dense(m_dense).chain(torque).chain(zeta));
 }
 
+/// The numbers of A_eq's and A_in's entries in [`pattern`] (what [`fill_pattern`] writes),
+/// without building it.
+fn pattern_nnz(ny: usize, m_dense: usize) -> (usize, usize) {
+    (ny * NQP, m_dense * NQP + TORQUE_ROWS + ZETA_ROWS * 3)
+}
+
 /// The soft-equality fallback's pattern: no equality rows, P dense.
 fn pattern_soft(m_dense: usize) -> QpPattern {
     pattern(0, m_dense, true)
@@ -137,12 +143,12 @@ impl Assembly {
         settings.gains.validate(ny)?;
         let m_dense = ws.rows.len() + if law == Law::Sp { JOINT_ROWS } else { 0 };
         let m_in = m_dense + TORQUE_ROWS + ZETA_ROWS;
-        let full = pattern(ny, m_dense, false);
+        let (nnz_a_eq, nnz_a_in) = pattern_nnz(ny, m_dense);
         let len = Lengths {
             p: NQP,
-            a_eq: full.nnz_a_eq(),
+            a_eq: nnz_a_eq,
             b_eq: ny,
-            a_in: full.nnz_a_in(),
+            a_in: nnz_a_in,
             b_in: m_in,
             p_soft: NQP * (NQP + 1) / 2,
             a_full: m_in * NQP,
@@ -390,6 +396,21 @@ impl Assembly {
                 v -= w * ws.a_eq[e * NQP + c] * ws.b_eq[e];
             }
             ws.q_soft[c] = v;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{pattern, pattern_nnz};
+
+    #[test]
+    fn pattern_nnz_counts_the_patterns_entries() {
+        for ny in 0..=6 {
+            for m_dense in [0, 1, 16, 40, 64] {
+                let p = pattern(ny, m_dense, false);
+                assert_eq!(pattern_nnz(ny, m_dense), (p.nnz_a_eq(), p.nnz_a_in()), "ny {ny}, m_dense {m_dense}");
+            }
         }
     }
 }

@@ -71,8 +71,9 @@ pub(super) struct Lengths {
 
 impl Workspace {
     /// The workspace of `model` (cloned), its elimination laid out for `contacts`; empty value
-    /// buffers ([`Workspace::fit`] sizes them). Built in place on the heap: its 27 kB never pass
-    /// through the stack, whose high-water mark at construction is part of a firmware's RAM.
+    /// buffers ([`Workspace::fit`] sizes them). Built in place on the heap: its 32 kB (on the
+    /// Cortex-M7) never pass through the stack, whose high-water mark at construction is part of
+    /// a firmware's RAM.
     pub(super) fn new(model: &Model, contacts: &[Contact]) -> Result<Box<Self>, ControlError> {
         let layout = ContactLayout::new(model, contacts)?;
         // Every field is named here, so a field added to `Workspace` and not written below does
