@@ -270,19 +270,21 @@ size_t exo_controller_size(void);
 size_t exo_controller_align(void);
 
 // Builds a controller in the buffer `ctrl` (`ctrl_len` bytes) from the firmware image
-// `image` (`image_len` bytes, as `exo-sim export-image` writes it; read in place, no
-// alignment needed, not kept after the call), with the tick deadline `deadline_s` (s, > 0;
+// `image` (`image_len` bytes, as `exo-sim export-image` writes it; read in place, the motion's
+// knots borrowed where the image is 8-byte aligned and copied out otherwise, so no alignment
+// is needed; not kept after the call), with the tick deadline `deadline_s` (s, > 0;
 // INFINITY turns the deadline check off).
 //
 // Checks the image (magic, version, CRC-32, section table, every value of the model and the
 // motion) and builds the model, the base estimator and the hybrid controller, with the
 // default settings on the embedded QP solver. This is the one call that allocates: the
 // controller's workspaces come from the global allocator (the system's in a host build,
-// `exo_platform_alloc` in a firmware build; for the chair-to-stand motion 258 kB kept, 769 kB
+// `exo_platform_alloc` in a firmware build; for the chair-to-stand motion 247 kB kept, 745 kB
 // allocated in all, which a bump arena that never frees must hold); only the top-level
 // structure is in `ctrl`. Call it before the control loop starts, not in an ISR, on a deep
 // stack: the construction holds the controller's parts by value (the controller's own
-// construction took 171 kB of stack on a Cortex-M7).
+// construction took 46 kB of stack on a Cortex-M7, and `exo_init` holds the controller's
+// top level by value besides).
 //
 // Returns `EXO_OK`, `EXO_ERR_NULL_POINTER`, `EXO_ERR_MISALIGNED`, `EXO_ERR_BUFFER_TOO_SMALL`,
 // `EXO_ERR_BAD_ARGUMENT` (deadline), `EXO_ERR_IMAGE_*`, `EXO_ERR_MODEL_SECTION`,

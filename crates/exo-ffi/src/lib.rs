@@ -30,10 +30,10 @@
 //!   (8 560 on x86-64), at most [`EXO_CONTROLLER_SIZE_MAX`] on every build (a compile-time
 //!   check).
 //! - `exo_init` allocates the controller's workspaces through the global allocator: for the
-//!   chair-to-stand motion 547 allocations, 769 090 bytes in all, 257 856 kept
+//!   chair-to-stand motion 544 allocations, 744 522 bytes in all, 246 568 kept
 //!   (tests/allocations.rs, x86-64); `exo_drop` frees all of them. `exo_step` allocates nothing
 //!   on any path, refusals included (the same test counts).
-//! - Stack: the controller's construction took 171 kB and a tick 35 kB on the Cortex-M7 of
+//! - Stack: the controller's construction took 46 kB and a tick 35 kB on the Cortex-M7 of
 //!   `scripts/pil` (docs/firmware.md); `exo_init` adds its own frames to the first.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![warn(missing_docs)]
