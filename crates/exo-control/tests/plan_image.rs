@@ -84,7 +84,7 @@ fn a_controller_from_the_image_commands_as_the_hosts() {
         let mut ticks = 0;
         for (_, sitting, k) in knots(&motion) {
             let s = sensors(k, sitting);
-            let (a, b) = (host.step(&s, k.t).map(|c| *c), fw.step(&s, k.t).map(|c| *c));
+            let (a, b) = (host.step(&s, k.t).copied(), fw.step(&s, k.t).copied());
             match (a, b) {
                 (Ok(a), Ok(b)) => {
                     let bits = |u: &[f64; 12]| u.map(f64::to_bits);

@@ -278,7 +278,7 @@ impl<'a> Reader<'a> {
         if !(2..=MAX_KNOTS).contains(&nk) {
             return Err(self.bad("knots"));
         }
-        while self.at % KNOT_ALIGN != 0 {
+        while !self.at.is_multiple_of(KNOT_ALIGN) {
             if self.u8("knot padding")? != 0 {
                 return Err(self.bad("knot padding"));
             }

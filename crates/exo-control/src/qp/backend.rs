@@ -45,6 +45,9 @@ pub struct QpSolver {
     inner: Inner,
 }
 
+// NOTE: the size difference is Clarabel's solver, inline (std builds only); the embedded
+// solver's storage is boxed in `Dense`.
+#[allow(clippy::large_enum_variant)]
 enum Inner {
     #[cfg(feature = "std")]
     Clarabel(Qp),
