@@ -82,6 +82,12 @@ fn fill_pattern(out: &mut QpPattern, ny: usize, m_dense: usize, dense_p: bool) {
     out.a_in.extend(dense(m_dense).chain(torque).chain(zeta));
 }
 
+/// The numbers of A_eq's and A_in's entries in [`pattern`] (what [`fill_pattern`] writes),
+/// without building it.
+fn pattern_nnz(ny: usize, m_dense: usize) -> (usize, usize) {
+    (ny * NQP, m_dense * NQP + TORQUE_ROWS + ZETA_ROWS * 3)
+}
+
 /// The soft-equality fallback's pattern: no equality rows, P dense.
 fn pattern_soft(m_dense: usize) -> QpPattern {
     pattern(0, m_dense, true)
@@ -99,7 +105,7 @@ pub(super) struct Setup<'a> {
     /// The polygon the ZMP is kept in.
     pub polygon: &'a [[f64; 2]],
     /// The plan's user mass and friction.
-    pub plan: &'a Plan,
+    pub plan: &'a Plan<'a>,
     /// The settings.
     pub settings: &'a DomainSettings,
     /// The state the QP is set up at: t, q, qdot.
@@ -107,12 +113,12 @@ pub(super) struct Setup<'a> {
 }
 
 impl Assembly {
-    /// The stage of `setup`, regulating to `reference`, built on `ws` (the workspace of the
-    /// setup's model, grown to the stage's lengths): its values at the set-up state (left in
-    /// `ws`), and (not with [`DomainSettings::soft_outputs`]) the reduction of its equality rows
-    /// chosen there.
+    /// The stage of `setup`, regulating to `reference`, on `ws` (the workspace of the setup's
+    /// model, laid out for the stage and grown to its lengths); [`Assembly::set_up`] completes
+    /// it. Two steps so that the caller can box it in between: the value (kB) is then not on the
+    /// stack while the set-up's assembly runs below it.
     pub fn new(setup: &Setup<'_>, reference: Reference, ws: &mut Workspace) -> Result<Self, ControlError> {
-        let Setup { law, model, contacts, polygon, plan, settings, start: (t0, q0, qdot0) } = *setup;
+        let Setup { law, model, contacts, polygon, plan, settings, .. } = *setup;
         settings.validate()?;
         let weight = plan.user_mass_kg * model.gravity().norm();
         if !(weight.is_finite() && weight > 0.0) {
@@ -137,19 +143,19 @@ impl Assembly {
         settings.gains.validate(ny)?;
         let m_dense = ws.rows.len() + if law == Law::Sp { JOINT_ROWS } else { 0 };
         let m_in = m_dense + TORQUE_ROWS + ZETA_ROWS;
-        let full = pattern(ny, m_dense, false);
+        let (nnz_a_eq, nnz_a_in) = pattern_nnz(ny, m_dense);
         let len = Lengths {
             p: NQP,
-            a_eq: full.nnz_a_eq(),
+            a_eq: nnz_a_eq,
             b_eq: ny,
-            a_in: full.nnz_a_in(),
+            a_in: nnz_a_in,
             b_in: m_in,
             p_soft: NQP * (NQP + 1) / 2,
             a_full: m_in * NQP,
             ..Lengths::default()
         };
         ws.fit(&len);
-        let mut asm = Assembly {
+        Ok(Assembly {
             layout,
             rows,
             reference,
@@ -163,24 +169,32 @@ impl Assembly {
             ny,
             m_dense,
             len,
-            // Replaced below, once A_eq at the set-up state is known.
+            // Replaced by `set_up`, once A_eq at the set-up state is known.
             reduction: Reduction::placeholder(),
-        };
-        asm.assemble(ws, t0, q0, qdot0, None, None, false, None)?;
-        asm.fill_soft(ws);
-        ws.pattern.reserve_for(&asm.soft_pattern());
-        if !settings.soft_outputs {
-            asm.reduction = Reduction::new(&full, &ws.a_eq[..len.a_eq], &asm.torque_max).ok_or(NO_BASIS)?;
-            let reduced = asm.reduction.pattern();
-            (asm.len.p_z, asm.len.q_z, asm.len.a_z) = (reduced.nnz_p(), reduced.n(), reduced.nnz_a_in());
-            ws.fit(&asm.len);
+        })
+    }
+
+    /// Completes [`Assembly::new`] on the same `setup` and `ws`: its values at the set-up state
+    /// (left in `ws`), and (not with [`DomainSettings::soft_outputs`]) the reduction of its
+    /// equality rows chosen there.
+    pub fn set_up(&mut self, setup: &Setup<'_>, ws: &mut Workspace) -> Result<(), ControlError> {
+        let (t0, q0, qdot0) = setup.start;
+        self.assemble(ws, t0, q0, qdot0, None, None, false, None)?;
+        self.fill_soft(ws);
+        ws.pattern.reserve_for(&self.soft_pattern());
+        if !setup.settings.soft_outputs {
+            let full = pattern(self.ny, self.m_dense, false);
+            self.reduction = Reduction::new(&full, &ws.a_eq[..self.len.a_eq], &self.torque_max).ok_or(NO_BASIS)?;
+            let reduced = self.reduction.pattern();
+            (self.len.p_z, self.len.q_z, self.len.a_z) = (reduced.nnz_p(), reduced.n(), reduced.nnz_a_in());
+            ws.fit(&self.len);
             ws.pattern.reserve_for(&reduced);
-            if !asm.reduce(ws) {
+            if !self.reduce(ws) {
                 return Err(NO_BASIS);
             }
         }
-        asm.reduction.fill_pattern(&mut ws.pattern);
-        Ok(asm)
+        self.reduction.fill_pattern(&mut ws.pattern);
+        Ok(())
     }
 
     /// The soft-equality QP's pattern (allocates: for the set-up).
@@ -395,6 +409,21 @@ impl Assembly {
                 v -= w * ws.a_eq[e * NQP + c] * ws.b_eq[e];
             }
             ws.q_soft[c] = v;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{pattern, pattern_nnz};
+
+    #[test]
+    fn pattern_nnz_counts_the_patterns_entries() {
+        for ny in 0..=6 {
+            for m_dense in [0, 1, 16, 40, 64] {
+                let p = pattern(ny, m_dense, false);
+                assert_eq!(pattern_nnz(ny, m_dense), (p.nnz_a_eq(), p.nnz_a_in()), "ny {ny}, m_dense {m_dense}");
+            }
         }
     }
 }
