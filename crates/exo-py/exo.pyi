@@ -384,14 +384,28 @@ def campaign(
     seed: int = 1,
     jobs: int = 0,
     root: Optional[_PathLike] = None,
+    backend: str = "rayon",
+    address: Optional[str] = None,
 ) -> Dict[str, Any]:
     """Run a Monte-Carlo campaign into ``out`` as ``exo-sim campaign``: ``runs`` runs drawn
-    from the TOML ``config`` (default the device's designed range) by ``seed``, on ``jobs``
-    threads (0: one per core), each on its sampled user's own model, the GIL released. The
-    journal in ``out`` is resumed. Writes ``config.toml``, ``runs.jsonl``, ``campaign.json``
-    and ``REPORT.md``; returns the ``campaign.json`` content (``runs``, ``outcomes``,
-    ``success_rate``, ``success_wilson95``, ``wall_s``, ``runs_per_min``, ...). ValueError for
-    a bad config or another campaign's journal; exo.SimulationError otherwise."""
+    from the TOML ``config`` (default the device's designed range) by ``seed``, each on its
+    sampled user's own model, the GIL released. ``backend``: ``"rayon"`` (``jobs`` threads, 0:
+    one per core) or ``"ray"`` (chunks of runs as Ray tasks calling ``campaign_cases`` on the
+    instance at ``address``: None the process's own, else a new local one; or
+    ``"ray://host:port"``; a task whose worker dies is retried 3 times, then its runs are
+    ``error`` rows). Both journal the same rows and resume the journal in ``out``. Writes
+    ``config.toml``, ``runs.jsonl``, ``runs.parquet`` (a row a run, typed columns),
+    ``campaign.json`` and ``REPORT.md`` with ``success_map.png`` and ``failure_modes.png``;
+    returns the ``campaign.json`` content (``runs``, ``outcomes``, ``success_rate``,
+    ``success_wilson95``, ``wall_s``, ``runs_per_min``, ...). ValueError for a bad config, an
+    unknown backend or another campaign's journal; exo.SimulationError otherwise."""
+    ...
+
+def campaign_cases(config_text: str, seed: int, indices: List[int], *, root: Optional[_PathLike] = None) -> List[str]:
+    """Run the runs ``indices`` of the campaign of the TOML text ``config_text`` seeded
+    ``seed`` (what a Ray task of ``campaign(backend="ray")`` calls), the GIL released; returns
+    each run's journal line (JSON), in the order given. A run that fails is an ``error`` row.
+    ValueError for a bad config; exo.SimulationError where the runs could not start."""
     ...
 
 def export_image(motion: _PathLike, out: _PathLike, *, root: Optional[_PathLike] = None) -> Dict[str, int]:

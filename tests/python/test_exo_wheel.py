@@ -443,6 +443,36 @@ def test_export_image_writes_the_clis_image(tmp_path):
         exo.export_image(str(tmp_path / "no_such.mcap"), str(tmp_path / "x.img"))
 
 
+def assert_table_holds_the_journal(out):
+    """runs.parquet, read as is by polars and by pandas, holds the journal's rows value for value
+    (null where a run lacks a metric)."""
+    import pandas as pd
+    import polars as pl
+
+    _, *lines = (out / "runs.jsonl").read_text().splitlines()
+    rows = sorted((json.loads(line) for line in lines), key=lambda r: r["case"]["index"])
+    want = []
+    for r in rows:
+        row = {**r["case"], "outcome": r["outcome"], "detail": r["detail"]}
+        # A metric named as a case column is `summary.NAME` (the summary's chair_height_m, plant).
+        row.update({(f"summary.{k}" if k in row else k): v for k, v in r["metrics"].items()})
+        want.append(row)
+    table = pl.read_parquet(out / "runs.parquet")
+    assert table.height == len(rows) and table.columns[:2] == ["index", "seed"]
+    assert table.schema["seed"] == pl.UInt64 and table.schema["user_mass_kg"] == pl.Float64
+    assert table.schema["outcome"] == pl.String
+    for got, row in zip(table.to_dicts(), want):
+        for name, value in got.items():
+            assert value == row.get(name), (row["index"], name, value, row.get(name))
+        assert set(row) <= set(got)
+    frame = pd.read_parquet(out / "runs.parquet")
+    assert list(frame.columns) == table.columns and len(frame) == len(rows)
+    for i, row in enumerate(want):
+        for name in table.columns:
+            value, expected = frame[name].iloc[i], row.get(name)
+            assert (pd.isna(value) if expected is None else value == expected), (i, name, value, expected)
+
+
 def test_campaign_writes_the_clis_rows(tmp_path):
     # exo.campaign is exo-sim campaign: the same rows for the same config and seed.
     summary = exo.campaign(str(tmp_path / "py"), runs=2, seed=9, jobs=2, root=str(ROOT))
@@ -456,7 +486,12 @@ def test_campaign_writes_the_clis_rows(tmp_path):
     assert proc.returncode == 0, proc.stderr
     rows = lambda d: (d / "runs.jsonl").read_text().splitlines()
     assert rows(tmp_path / "py") == rows(out)
-    assert (tmp_path / "py" / "REPORT.md").read_text().startswith("# Campaign: 2 runs, seed 9")
+    report = (tmp_path / "py" / "REPORT.md").read_text()
+    assert report.startswith("# Campaign: 2 runs, seed 9")
+    for png in ("success_map.png", "failure_modes.png"):
+        assert f"]({png})" in report and (tmp_path / "py" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "py" / "runs.parquet").read_bytes() == (out / "runs.parquet").read_bytes()
+    assert_table_holds_the_journal(tmp_path / "py")
     bad = tmp_path / "bad.toml"
     bad.write_text('[chair_height_m]\ndist = "uniform"\nmin = 0.7\nmax = 0.5\n')
     with pytest.raises(ValueError, match="chair_height_m.max"):

@@ -6,7 +6,8 @@
     python -m exo_traj report trajectories/chair_to_stand.mcap ... --out trajectories \\
         [--notes trajectories/report_notes.md]
     python -m exo_traj statics --user nominal [--chair-height 0.6 ...] [--cop-margin 0.02] [--joint-margin 1]
-    python -m exo_traj library [--jobs 2] [--out trajectories/library] [--user U ...] [--motion M ...]
+    python -m exo_traj library [--jobs 2 | --backend ray [--address ray://HOST:PORT]] [--out trajectories/library]
+        [--user U ...] [--motion M ...]
 
 `optimise` solves the motion's NLP (transcription.py, motions.py), designs its virtual
 constraints, solves again on their Bezier outputs (bezier_stage.py; linear outputs only, with
@@ -189,6 +190,8 @@ def main(argv=None) -> int:
     sta.add_argument("--urdf", type=Path, default=None, help="another model of the user (e.g. assets/generate.py --sole-* --out DIR)")
     lib = sub.add_parser("library", help="build or resume the motion library (both motions, chair heights x users)")
     lib.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="local processes (default: the CPU count)")
+    lib.add_argument("--backend", choices=("local", "ray"), default="local", help="local processes (--jobs) or Ray tasks, a chain each")
+    lib.add_argument("--address", default=None, help="the Ray instance (ray://HOST:PORT; default a new local one)")
     lib.add_argument("--out", type=Path, default=library.LIBRARY_DIR, help="library directory (default trajectories/library)")
     lib.add_argument("--user", action="append", default=None, help="a Table 1 user (repeatable; default: all four)")
     lib.add_argument("--motion", action="append", default=None, choices=sorted(motions.MOTIONS), help="repeatable; default both")
@@ -221,14 +224,16 @@ def build_library(args) -> int:
             return 1
         chains += [(m, settings) for m in (args.motion or sorted(motions.MOTIONS))]
     t0 = time.perf_counter()
-    index = library.build(chains, args.out, args.jobs, heights, args.knots, log=lambda line: print(line, flush=True))
+    log = lambda line: print(line, flush=True)  # noqa: E731
+    index = library.build(chains, args.out, args.jobs, heights, args.knots, log=log, backend=args.backend, address=args.address)
     cells = index["cells"]
     failed = [c for c in cells if c["status"] != "solved"]
     built = sorted(c["build_time_s"] for c in cells if c["status"] == "solved" and c.get("warm_start_from_m") is not None)
     median = f"{built[len(built) // 2]:.1f} s" if built else "-"
+    workers = "Ray" if args.backend == "ray" else f"{args.jobs} processes"
     print(
-        f"library: {len(cells) - len(failed)} of {len(cells)} cells solved in {time.perf_counter() - t0:.0f} s on {args.jobs} "
-        f"processes (warm-started cells: median {median}) -> {args.out / library.INDEX}"
+        f"library: {len(cells) - len(failed)} of {len(cells)} cells solved in {time.perf_counter() - t0:.0f} s on {workers} "
+        f"(warm-started cells: median {median}) -> {args.out / library.INDEX}"
     )
     for c in failed:
         print(f"library: {c['motion']} {c['user']} {c['chair_height_m']:.2f} m failed: {c['reason']}", file=sys.stderr)

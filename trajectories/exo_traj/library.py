@@ -15,8 +15,10 @@ comfort figure, 25.5 N (Sec. V), where the floor is below it; where it is not, o
 fails under that cap, at FLOOR_FACTOR times the floor; a cell that fails under every cap is
 solved under Table 10's bound alone. Its record says which caps were tried and which held
 (None: none).
-Chains run on `jobs` local processes; a cell's record is journalled as soon as its file is
-written, so an interrupted build resumes where it stopped.
+Chains run on `jobs` local processes, or as Ray tasks (`backend="ray"`: a local instance or a
+cluster's, each chain a task retried RAY_RETRIES times if its worker dies; the library
+directory must be one every node writes to); a cell's record is journalled as soon as its file
+is written, so an interrupted build resumes where it stopped.
 """
 
 from __future__ import annotations
@@ -414,14 +416,54 @@ def _chain_job(args):
     return motion, user, settings_key(settings, knots), records, lines
 
 
-def build(chains: list[tuple[str, Settings]], directory: Path, jobs: int, heights=HEIGHTS, knots=None, log=print) -> dict:
-    """Builds every chain (motion, settings of its user) on `jobs` processes and writes the
-    index; returns it."""
+RAY_RETRIES = 3
+"""Retries of a chain's Ray task whose worker died."""
+
+
+def _ray_results(work, address):
+    """Each chain's result as its Ray task finishes, on the instance at `address` (None: this
+    process's own, else a new local one, which is shut down at the end)."""
+    import ray
+
+    started = not ray.is_initialized()
+    if started:
+        # The workers import this package from the driver's copy, with one BLAS thread (see
+        # __main__.py), on a cluster too.
+        env = {"py_modules": [str(Path(__file__).resolve().parent)], "env_vars": {v: "1" for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}}
+        ray.init(address=address, runtime_env=env)
+    try:
+        task = ray.remote(max_retries=RAY_RETRIES)(_chain_job)
+        pending = [task.remote(w) for w in work]
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(ready[0])
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def build(
+    chains: list[tuple[str, Settings]],
+    directory: Path,
+    jobs: int,
+    heights=HEIGHTS,
+    knots=None,
+    log=print,
+    backend: str = "local",
+    address: str | None = None,
+) -> dict:
+    """Builds every chain (motion, settings of its user) on `jobs` local processes, or on Ray
+    (`backend="ray"`, the instance at `address`), and writes the index; returns it."""
+    if backend not in ("local", "ray"):
+        raise ValueError(f"backend {backend!r}: expected 'local' or 'ray'")
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     work = [(m, s.user_name, s, directory, tuple(heights), knots) for m, s in chains]
     keys, records = {}, []
-    if jobs <= 1:
+    pool = None
+    if backend == "ray":
+        results = _ray_results(work, address)
+    elif jobs <= 1:
         results = (_chain_job(w) for w in work)
     else:
         pool = ProcessPoolExecutor(max_workers=jobs)
@@ -431,7 +473,7 @@ def build(chains: list[tuple[str, Settings]], directory: Path, jobs: int, height
             log(line)
         keys[(motion, user)] = key
         records += recs
-    if jobs > 1:
+    if pool is not None:
         pool.shutdown()
     write_index(directory, keys, records, heights)
     journal = directory / ".journal"

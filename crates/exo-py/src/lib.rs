@@ -6,6 +6,7 @@
 //! - [`simulate`]: `exo.simulate`, `exo.SimulationResult` (the closed loop and metrics of
 //!   exo-sim);
 //! - [`robustness`]: `exo.robustness` (the robustness study of exo-sim);
+//! - [`campaign`], [`ray_backend`]: `exo.campaign` on rayon or Ray, `exo.campaign_cases`;
 //! - [`data`]: the nominal data set compiled into the module, `exo.data_root()`;
 //! - [`errors`]: every Rust error converted to a Python exception, in one place.
 //!
@@ -22,6 +23,7 @@ mod image;
 mod model;
 mod motion;
 mod motion_bounds;
+mod ray_backend;
 mod robustness;
 mod settings;
 mod simulate;
@@ -36,7 +38,8 @@ use pyo3::prelude::*;
 /// - `exo.simulate(...)` -> `exo.SimulationResult`: a closed-loop run as `exo-sim stand`;
 /// - `exo.robustness(...)`: the robustness study as `exo-sim robustness`, its JSON as a dict;
 /// - `exo.export_image(motion, out)`: a motion and its model as a firmware image;
-/// - `exo.campaign(out, ...)`: the Monte-Carlo campaign of `exo-sim campaign`;
+/// - `exo.campaign(out, ...)`: the Monte-Carlo campaign of `exo-sim campaign`, on the local
+///   cores or Ray (`exo.campaign_cases`: runs by index, what a Ray task calls);
 /// - `exo.data_root()`: the nominal URDFs and motions shipped with exo.
 ///
 /// Bad input raises ValueError (a missing file FileNotFoundError); failures of the computation
@@ -55,6 +58,7 @@ fn exo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(robustness::robustness, m)?)?;
     m.add_function(wrap_pyfunction!(image::export_image, m)?)?;
     m.add_function(wrap_pyfunction!(campaign::campaign, m)?)?;
+    m.add_function(wrap_pyfunction!(campaign::campaign_cases, m)?)?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("JOINT_ORDER", exo_dynamics::EXO_JOINT_ORDER.to_vec())?;

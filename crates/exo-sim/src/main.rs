@@ -38,7 +38,8 @@ enum Command {
     Envelope(EnvelopeArgs),
     /// A Monte-Carlo campaign: runs drawn from a config of factors (default: the device's
     /// designed range), each on its user's own model, journalled (an interrupted campaign
-    /// resumes); write runs.jsonl and campaign.json (the success rate and its 95 % interval).
+    /// resumes); write runs.jsonl, runs.parquet, campaign.json (the success rate and its 95 %
+    /// interval) and REPORT.md with its plots.
     Campaign(CampaignArgs),
     /// Write a motion and its model as the firmware image the controller core reads in place
     /// from flash (versioned, CRC-32 checksummed; README, "Firmware"; docs/firmware.md); print its sizes as JSON.
@@ -473,7 +474,7 @@ fn campaign(args: CampaignArgs) -> Result<bool, String> {
         "ran {} runs on {} threads in {:.1} s ({:.1} runs/min, {})",
         summary.ran, summary.threads, summary.wall_s, summary.runs_per_min, summary.cpu
     );
-    println!("wrote {} and REPORT.md", args.out.join("campaign.json").display());
+    println!("wrote {} (and runs.parquet, REPORT.md with its plots)", args.out.join("campaign.json").display());
     Ok(true)
 }
 

@@ -1,5 +1,5 @@
-//! Runs a campaign: draws each case, simulates it on the local cores (rayon), journals each
-//! finished row at once, and resumes from the journal after an interruption.
+//! Runs a campaign: the cases left to run on a [`Backend`] (the local cores by default), each
+//! finished row journalled at once, resumed from the journal after an interruption.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -7,15 +7,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use exo_model::{generate_urdf, Parameters, UserSpec};
-use rayon::prelude::*;
-use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 
 use super::outcome::Outcome;
-use super::{scenario, Case, Config, Header, Journal, JournalError, Row, JOURNAL_VERSION};
-use crate::closed_loop::simulate;
-use crate::metrics::summarize;
+use super::{error_row, Backend, Config, Header, Journal, JournalError, Row, JOURNAL_VERSION};
 
 /// What a campaign runs.
 #[derive(Debug, Clone)]
@@ -28,8 +23,6 @@ pub struct CampaignOptions {
     pub runs: u64,
     /// The campaign's seed.
     pub seed: u64,
-    /// Worker threads (0: one per core).
-    pub jobs: usize,
 }
 
 /// A campaign's rows and how it ran.
@@ -65,26 +58,28 @@ pub enum CampaignError {
     /// The worker threads.
     #[error("campaign threads: {0}")]
     Threads(String),
+    /// The backend (a row it should not have given, or its own failure).
+    #[error("campaign backend: {0}")]
+    Backend(String),
 }
 
 /// The journal's file name in the output directory.
 pub const JOURNAL_FILE: &str = "runs.jsonl";
 
 /// Runs the campaign `options` of the repository at `root` into `out` (the journal, the users'
-/// models while they run), calling `progress(done, total)` after each run.
+/// models while they run), the pending runs on `backend`, calling `progress(done, total)` after
+/// each run: the journal is opened (resumed) here, each row the backend finishes is journalled at
+/// once, and the rows come back by index.
 pub fn run(
     root: &Path,
     out: &Path,
     options: &CampaignOptions,
+    backend: &dyn Backend,
     progress: &(dyn Fn(u64, u64) + Sync),
 ) -> Result<Campaign, CampaignError> {
     let start = Instant::now();
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |source| CampaignError::Io { path, source }
-    };
     let users = out.join("users");
-    std::fs::create_dir_all(&users).map_err(io(&users))?;
+    std::fs::create_dir_all(&users).map_err(|source| CampaignError::Io { path: users.clone(), source })?;
     let header = Header {
         journal: JOURNAL_VERSION,
         seed: options.seed,
@@ -93,85 +88,33 @@ pub fn run(
     let (journal, done) = Journal::open(&out.join(JOURNAL_FILE), &header)?;
     let finished: BTreeSet<u64> = done.iter().map(|r| r.case.index).collect();
     let pending: Vec<u64> = (0..options.runs).filter(|i| !finished.contains(i)).collect();
-    let params = Parameters::bundled().map_err(|e| CampaignError::Parameters(e.to_string()))?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| CampaignError::Threads(e.to_string()))?;
-    let threads = pool.current_num_threads();
+    let left = Mutex::new(pending.iter().copied().collect::<BTreeSet<u64>>());
     let journal = Mutex::new(journal);
+    let fresh = Mutex::new(Vec::with_capacity(pending.len()));
     let count = AtomicU64::new(finished.len() as u64);
     progress(count.load(Ordering::Relaxed), options.runs);
-    let fresh: Result<Vec<Row>, CampaignError> = pool.install(|| {
-        pending
-            .par_iter()
-            .map(|&index| {
-                let row = one(root, &users, &params, options, index);
-                journal.lock().map_err(|_| CampaignError::Threads("a worker panicked".into()))?.append(&row)?;
-                progress(count.fetch_add(1, Ordering::Relaxed) + 1, options.runs);
-                Ok(row)
-            })
-            .collect()
-    });
-    let fresh = fresh?;
+    let sink = |row: Row| -> Result<(), CampaignError> {
+        let lost = || CampaignError::Threads("a worker panicked".into());
+        if !left.lock().map_err(|_| lost())?.remove(&row.case.index) {
+            return Err(CampaignError::Backend(format!("run {}: not a pending run, or given twice", row.case.index)));
+        }
+        journal.lock().map_err(|_| lost())?.append(&row)?;
+        fresh.lock().map_err(|_| lost())?.push(row);
+        progress(count.fetch_add(1, Ordering::Relaxed) + 1, options.runs);
+        Ok(())
+    };
+    let threads = backend.run(root, &users, options, &pending, &sink)?;
+    // A run the backend never returned is an `error` row, never dropped.
+    let missing: Vec<u64> =
+        left.lock().map_err(|_| CampaignError::Threads("a worker panicked".into()))?.iter().copied().collect();
+    for index in missing {
+        sink(error_row(&options.config, options.seed, index, "the backend returned no row".into()))?;
+    }
+    let fresh = fresh.into_inner().map_err(|_| CampaignError::Threads("a worker panicked".into()))?;
     let ran = fresh.len() as u64;
     let mut rows: Vec<Row> = done.into_iter().filter(|r| r.case.index < options.runs).chain(fresh).collect();
     rows.sort_by_key(|r| r.case.index);
     Ok(Campaign { rows, ran, threads, wall_s: start.elapsed().as_secs_f64() })
-}
-
-/// Run `index`: its row, an `error` row where it could not be drawn, set up or judged.
-fn one(root: &Path, users: &Path, params: &Parameters, options: &CampaignOptions, index: u64) -> Row {
-    let error =
-        |case: Case, detail: String| Row { case, outcome: Outcome::Error.name().into(), detail, metrics: Map::new() };
-    let case = match Case::draw(&options.config, options.seed, index) {
-        Ok(c) => c,
-        Err(e) => return error(Case::nominal(index, 0), e.to_string()),
-    };
-    let urdf = users.join(format!("run_{index}.urdf"));
-    let result = (|| -> Result<Row, String> {
-        let text = generate_urdf(params, &UserSpec { mass_kg: case.user_mass_kg, height_m: case.user_height_m })
-            .map_err(|e| e.to_string())?;
-        std::fs::write(&urdf, text).map_err(|e| format!("{}: {e}", urdf.display()))?;
-        let (scenario, settings) = scenario::scenario(params, &case, &urdf).map_err(|e| e.to_string())?;
-        let run = simulate(root, &scenario, &settings, &mut |_| {}).map_err(|e| e.to_string())?;
-        let model_file = root.join(&run.motion.meta.urdf.file);
-        let model = exo_dynamics::Model::from_urdf_file(&model_file, exo_dynamics::urdf::Base::Floating)
-            .map_err(|e| format!("{}: {e}", model_file.display()))?;
-        let summary = summarize(&run, root, &model).map_err(|e| e.to_string())?;
-        let outcome = Outcome::of(&run, &summary);
-        let detail = summary.failures.join("; ");
-        let value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
-        let mut metrics = Map::new();
-        flatten("", &value, &mut metrics);
-        // The plant's model file is the run's temporary one; the case holds the user.
-        metrics.remove("user");
-        Ok(Row { case: case.clone(), outcome: outcome.name().into(), detail, metrics })
-    })();
-    // The model is re-made from the row's values; it is not kept.
-    let _ = std::fs::remove_file(&urdf);
-    result.unwrap_or_else(|detail| error(case, detail))
-}
-
-/// The scalars of `value` under dotted names (`violations.zmp_m`); lists are left out but for
-/// the failures (one text).
-fn flatten(prefix: &str, value: &Value, out: &mut Map<String, Value>) {
-    match value {
-        Value::Object(map) => {
-            for (k, v) in map {
-                let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
-                flatten(&name, v, out);
-            }
-        }
-        Value::Array(items) if prefix == "failures" => {
-            let texts: Vec<&str> = items.iter().filter_map(Value::as_str).collect();
-            out.insert(prefix.into(), Value::String(texts.join("; ")));
-        }
-        Value::Array(_) => {}
-        v => {
-            out.insert(prefix.into(), v.clone());
-        }
-    }
 }
 
 /// How many rows of each outcome.

@@ -4,7 +4,9 @@
 
 use std::path::PathBuf;
 
-use exo_sim::campaign::{self, CampaignOptions, CampaignSummary, Config, Outcome, DEFAULT_CONFIG, JOURNAL_FILE};
+use exo_sim::campaign::{
+    self, CampaignOptions, CampaignSummary, Config, Local, Outcome, DEFAULT_CONFIG, JOURNAL_FILE, RUNS_TABLE_FILE,
+};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -15,15 +17,17 @@ fn temp(tag: &str) -> PathBuf {
     std::env::temp_dir().join(format!("exo-campaign-{tag}-{}-{nanos}", std::process::id()))
 }
 
+const LOCAL: Local = Local { jobs: 2 };
+
 fn options(runs: u64) -> CampaignOptions {
     let config = Config::default_config().expect("default");
-    CampaignOptions { config, config_text: DEFAULT_CONFIG.into(), runs, seed: 42, jobs: 2 }
+    CampaignOptions { config, config_text: DEFAULT_CONFIG.into(), runs, seed: 42 }
 }
 
 #[test]
 fn an_interrupted_campaign_resumes_to_the_same_rows() {
     let (a, b) = (temp("whole"), temp("resumed"));
-    let whole = campaign::run(&root(), &a, &options(2), &|_, _| {}).expect("campaign");
+    let whole = campaign::run(&root(), &a, &options(2), &LOCAL, &|_, _| {}).expect("campaign");
     assert_eq!(whole.rows.len(), 2);
     assert_eq!(whole.ran, 2);
     for r in &whole.rows {
@@ -38,21 +42,24 @@ fn an_interrupted_campaign_resumes_to_the_same_rows() {
     std::fs::create_dir_all(&b).expect("dir");
     let torn = format!("{}\n{}\n{}", lines[0], lines[1], &lines[2][..lines[2].len() / 2]);
     std::fs::write(b.join(JOURNAL_FILE), torn).expect("write");
-    let resumed = campaign::run(&root(), &b, &options(2), &|_, _| {}).expect("resumed");
+    let resumed = campaign::run(&root(), &b, &options(2), &LOCAL, &|_, _| {}).expect("resumed");
     assert_eq!(resumed.ran, 1, "only the unfinished run ran again");
     assert_eq!(resumed.rows, whole.rows, "bit for bit");
     // Grown to 3 runs: one more, the first two kept.
-    let grown = campaign::run(&root(), &b, &options(3), &|_, _| {}).expect("grown");
+    let grown = campaign::run(&root(), &b, &options(3), &LOCAL, &|_, _| {}).expect("grown");
     assert_eq!((grown.ran, grown.rows.len()), (1, 3));
     assert_eq!(grown.rows[..2], whole.rows[..]);
     let s = CampaignSummary::of(&grown, &options(3));
     assert_eq!(s.outcomes.values().sum::<u64>(), 3);
     assert!(s.success_wilson95[0] <= s.success_rate && s.success_rate <= s.success_wilson95[1]);
+    // The table of the grown campaign holds its journal's rows.
+    campaign::runs_table::write(&b, &grown.rows).expect("runs.parquet");
+    crate::table::assert_table_holds(&b.join(RUNS_TABLE_FILE), &grown.rows);
     let users: Vec<_> = std::fs::read_dir(b.join("users")).expect("users").collect();
     assert!(users.is_empty(), "the runs' models are removed");
     // A row's `exo-sim stand` line runs it again, bit for bit.
     let row = &grown.rows[2];
-    let line = campaign::scenario::stand_command(&row.case, campaign::report::controller_user(row));
+    let line = campaign::scenario::stand_command(&row.case, campaign::bins::controller_user(row));
     let out = temp("stand");
     let mut args: Vec<String> = line.split(' ').skip(1).map(String::from).collect();
     args.extend(["--no-animation".into(), "--out".into(), out.display().to_string()]);
@@ -78,5 +85,5 @@ fn an_interrupted_campaign_resumes_to_the_same_rows() {
     }
     // Another seed is another campaign: its journal is refused.
     let other = CampaignOptions { seed: 43, ..options(3) };
-    assert!(campaign::run(&root(), &b, &other, &|_, _| {}).is_err());
+    assert!(campaign::run(&root(), &b, &other, &LOCAL, &|_, _| {}).is_err());
 }
