@@ -232,7 +232,8 @@ class Controller:
     ) -> Dict[str, Any]:
         """One tick: ``u`` (12), ``zeta`` (3), ``phase``, ``domain``, ``domain_name``, ``t_bez``,
         ``status``, ``iterations``, ``fallback``, ``ny``, ``y``, ``ydot``, ``gamma`` (15),
-        ``zmp``, ``chair_force``, ``fault``. ``stamp`` is when the readings were taken (default
+        ``zmp``, ``chair_force``, ``fault``, ``abort`` (None, or the safe abort's ``reason``,
+        ``mode``, ``t``, ``path_end``). ``stamp`` is when the readings were taken (default
         ``t``). Bad sensors, a stale frame or inconsistent readings raise ValueError;
         ``command`` then holds the safe command."""
     @property

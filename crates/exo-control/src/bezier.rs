@@ -145,6 +145,11 @@ impl BezierOutputs {
         self.t_start
     }
 
+    /// The motion's start of the curve (t_bez = 0 before any re-anchoring), s.
+    pub fn nominal_t_start(&self) -> f64 {
+        self.nominal_t_start
+    }
+
     /// Duration, s.
     pub fn duration(&self) -> f64 {
         self.duration
@@ -251,6 +256,41 @@ impl BezierOutputs {
         }
         self.t_start = t0;
         Ok(())
+    }
+
+    /// Makes the nominal curve the way back (the safe abort's return to the seat,
+    /// [`crate::controller::AbortSettings`]): the sub-curve over t_bez in [0, `s`] (`s` clamped to
+    /// [0, 1]; de Casteljau's subdivision keeps the degree) run backwards, from h_d(s) to the
+    /// curve's start, over `s` times the duration but at least `min_duration` s. Re-anchor it
+    /// at the abort ([`BezierOutputs::reanchor`]) to start on the measured state. Returns the new
+    /// duration. Allocation-free; on error nothing changes.
+    pub fn reverse_to_start(&mut self, s: f64, min_duration: f64) -> Result<f64, OutputError> {
+        if !s.is_finite() {
+            return Err(OutputError::NonFinite { arg: "s", index: 0 });
+        }
+        if !(min_duration.is_finite() && min_duration > 0.0) {
+            return Err(OutputError::Duration { duration: min_duration });
+        }
+        let s = s.clamp(0.0, 1.0);
+        let m = self.degree;
+        for r in 0..self.ny {
+            // Level j of de Casteljau's triangle starts with the left sub-curve's control point j.
+            let mut buf = self.nominal[r];
+            let mut left = [0.0; MAX_COEFFS];
+            left[0] = buf[0];
+            for level in 1..=m {
+                for k in 0..=m - level {
+                    buf[k] = (1.0 - s) * buf[k] + s * buf[k + 1];
+                }
+                left[level] = buf[0];
+            }
+            for k in 0..=m {
+                self.nominal[r][k] = left[m - k];
+            }
+        }
+        self.coefficients = self.nominal;
+        self.duration = (s * self.duration).max(min_duration);
+        Ok(self.duration)
     }
 
     /// Restores the nominal coefficients and start time.

@@ -4,7 +4,7 @@
 //!   feedforward) or SP (eq. 44, holding the set point of eq. 35), with the fallbacks.
 //! - [`Controller`]: the product API. The supervisor runs the domains of a motion in the order
 //!   of Fig. 5 (sitting, stand 1, stand 2, stopping), switching on the sensors, re-anchoring
-//!   each domain's Bezier at its start.
+//!   each domain's Bezier at its start, and aborts safely when it cannot go on ([`abort`]).
 //!
 //! One tick of an SU domain:
 //! 1. the dynamics terms at (q, qdot) and the wrenches eliminated as affine functions of
@@ -22,6 +22,7 @@
 //! allocates nothing at all, fallbacks included: exo-sim's tests/embedded_tick_allocations.rs)
 //! and never panics.
 
+pub mod abort;
 mod cholesky;
 pub mod contact_rows;
 pub mod disturbance;
@@ -36,6 +37,7 @@ mod sole;
 mod supervisor;
 pub mod watchdog;
 
+pub use abort::{Abort, AbortMode, AbortReason, AbortSettings};
 pub use domain::{
     support_polygon, DomainCommand, DomainController, DomainSettings, Fallback, Law, SpSettings, TABLE8_TORQUE_MAX_NM,
 };

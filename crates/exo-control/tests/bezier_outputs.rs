@@ -195,3 +195,37 @@ fn bad_curves_and_arguments_give_typed_errors() {
     assert!(matches!(e, Err(OutputError::BezierDegree { degree: 1, min: 2, .. })));
     assert!(bz.coefficients(1).is_empty());
 }
+
+#[test]
+fn the_reversed_sub_curve_retraces_the_way_up() {
+    // The safe abort's way back: h_back(sigma) = h(s (1 - sigma)) over s T (at least the
+    // minimum), the curve's start at its end.
+    let mut rng = ChaCha8Rng::seed_from_u64(48);
+    for degree in 1..=MAX_BEZIER_DEGREE {
+        let (rows, t0, dur) = random_curve(&mut rng, degree, 6);
+        let up = BezierOutputs::new(&rows, t0, dur).expect("curve");
+        for s in [0.0, 0.3, 0.7, 1.0, 1.4] {
+            let mut back = up.clone();
+            let reached = f64::min(s, 1.0);
+            let took = back.reverse_to_start(s, 0.2).expect("reverse");
+            assert_eq!(took, (reached * dur).max(0.2), "degree {degree}, s {s}");
+            let (mut a, mut b) = (DesiredOutputs::new(), DesiredOutputs::new());
+            for k in 0..=10 {
+                let sigma = k as f64 / 10.0;
+                back.evaluate_phase(sigma, &mut a).unwrap();
+                up.evaluate_phase(reached * (1.0 - sigma), &mut b).unwrap();
+                for r in 0..6 {
+                    assert!((a.h()[r] - b.h()[r]).abs() < 1e-12, "degree {degree}, s {s}, sigma {sigma}");
+                }
+            }
+            back.evaluate_phase(1.0, &mut a).unwrap();
+            for (r, row) in rows.iter().enumerate() {
+                assert_eq!(a.h()[r], row[0], "the way back ends at the curve's start");
+            }
+        }
+        let mut bad = up.clone();
+        assert!(bad.reverse_to_start(f64::NAN, 0.2).is_err());
+        assert!(bad.reverse_to_start(0.5, 0.0).is_err());
+        assert_eq!(bad, up, "on error nothing changes");
+    }
+}

@@ -38,7 +38,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use exo_control::controller::{
-    Command, ControlError, Controller, ControllerSettings, Fallback, Phase, Sensors, WatchdogSettings,
+    AbortMode, Command, ControlError, Controller, ControllerSettings, Fallback, Phase, Sensors, WatchdogSettings,
     SENSOR_JOINT_MARGIN_RAD, SENSOR_MAX_FORCE_N, SENSOR_MAX_RATE, TABLE8_TORQUE_MAX_NM,
 };
 use exo_control::motion::{Domain, Knot, Motion};
@@ -508,22 +508,35 @@ fn check_tick(
     stats.states += 1;
     stats.max_u_ratio = stats.max_u_ratio.max(check_command(&c, &bounds, "command")?);
     let stage = STAGES.iter().position(|p| *p == ctrl.phase());
-    prop_assert!(stage >= prev_stage, "the stage went back: {prev_stage:?} -> {stage:?}");
+    // Only an abort's descent goes back (to the seat).
+    let descent = c.abort.is_some_and(|a| a.mode == AbortMode::Descent);
+    prop_assert!(stage >= prev_stage || descent, "the stage went back: {prev_stage:?} -> {stage:?}");
+    // While aborted, a failed force sensor is worked around: Ok, the fault reported.
+    let worked_around = c.abort.is_some()
+        && matches!(
+            c.fault,
+            Some(
+                ControlError::NonFinite { arg: "foot_forces" | "seat_force", .. }
+                    | ControlError::SensorOutOfRange { arg: "foot_forces", .. }
+            )
+        );
     match result {
         Ok(r) => {
-            prop_assert!(!refuse, "sensors the checks must refuse were accepted: {s:?} t {t}");
+            prop_assert!(!refuse || worked_around, "sensors the checks must refuse were accepted: {s:?} t {t}");
             // (Not `==`: t_bez is NaN while stopping, the ZMP NaN without a solution.)
             let same =
                 (r.t, r.u, r.zeta, r.phase, r.fallback, r.status) == (c.t, c.u, c.zeta, c.phase, c.fallback, c.status);
             prop_assert!(same, "the returned command is the held one");
-            prop_assert!(c.fault.is_none() && c.t == t, "{c:?}");
+            prop_assert!((c.fault.is_none() || worked_around) && c.t == t, "{c:?}");
             stats.ok += 1;
             *stats.fallbacks.entry(c.fallback.name()).or_default() += 1;
             *stats.phases.entry(c.phase.name()).or_default() += 1;
         }
         Err(e) => {
             let sensor_fault = matches!(e, ControlError::NonFinite { .. } | ControlError::SensorOutOfRange { .. });
-            if refuse {
+            // Aborted, a frame refused for its forces alone runs the law on its state: a model
+            // failure there is one of an accepted state.
+            if refuse && (sensor_fault || c.abort.is_none()) {
                 prop_assert!(sensor_fault, "refused sensors gave {e:?}");
                 stats.refused += 1;
             } else {

@@ -1,7 +1,7 @@
 //! [`ExoCommand`]: what one tick commands, as C lays it out, from the controller's
-//! [`Command`]; the stage, fallback and QP status codes it carries.
+//! [`Command`]; the stage, fallback, QP status and abort codes it carries.
 
-use exo_control::controller::{Command, Fallback, Phase};
+use exo_control::controller::{AbortMode, AbortReason, Command, Fallback, Phase};
 use exo_control::qp::QpStatus;
 
 use crate::frame::EXO_NU;
@@ -35,6 +35,31 @@ pub const EXO_FALLBACK_LAST_OUTPUT: ExoFallback = 1;
 pub const EXO_FALLBACK_SOFT_EQUALITY: ExoFallback = 2;
 /// No QP solved: the last torques, clamped to the torque bounds (the safe command).
 pub const EXO_FALLBACK_HOLD: ExoFallback = 3;
+
+/// Why the controller aborted (`exo_command.abort_reason`; exo-control's `controller::abort`).
+pub type ExoAbortReason = u32;
+/// It has not aborted.
+pub const EXO_ABORT_NONE: ExoAbortReason = 0;
+/// The QP fell back for the stated number of ticks.
+pub const EXO_ABORT_QP_FALLBACK: ExoAbortReason = 1;
+/// The chair was still loaded the stated margin past the sitting curve's end.
+pub const EXO_ABORT_LIFT_OFF_LATE: ExoAbortReason = 2;
+/// The expected user force ran far above the plan for the stated number of ticks.
+pub const EXO_ABORT_USER_FORCE: ExoAbortReason = 3;
+/// `exo_step` failed for the stated number of ticks.
+pub const EXO_ABORT_SENSOR_FAULT: ExoAbortReason = 4;
+
+/// What the abort does (`exo_command.abort_mode`).
+pub type ExoAbortMode = u32;
+/// It has not aborted.
+pub const EXO_ABORT_MODE_NONE: ExoAbortMode = 0;
+/// Before lift-off: back to the seat along the reversed sitting curve, then resting there.
+pub const EXO_ABORT_MODE_SEATED: ExoAbortMode = 1;
+/// After lift-off: holding the final standing set point.
+pub const EXO_ABORT_MODE_STANDING: ExoAbortMode = 2;
+/// After lift-off, the standing set point out of reach: the standing curve reversed to the
+/// lift-off pose, then the sitting curve reversed onto the seat.
+pub const EXO_ABORT_MODE_DESCENT: ExoAbortMode = 3;
 
 /// How the tick's last QP solve ended (`exo_command.qp_status`).
 pub type ExoQpStatus = u32;
@@ -95,6 +120,11 @@ pub struct ExoCommand {
     /// the controller worked around while returning `EXO_OK`, such as a dead foot sensor while
     /// sitting, shows here only).
     pub fault: ExoStatus,
+    /// Why the controller aborted (`EXO_ABORT_*`; `EXO_ABORT_NONE` until it does, then for the
+    /// rest of the run: it never resumes standing).
+    pub abort_reason: ExoAbortReason,
+    /// What the abort does (`EXO_ABORT_MODE_*`).
+    pub abort_mode: ExoAbortMode,
 }
 
 impl ExoCommand {
@@ -119,6 +149,8 @@ impl ExoCommand {
             fallback: fallback(c.fallback),
             ny: count(c.ny),
             fault,
+            abort_reason: c.abort.map_or(EXO_ABORT_NONE, |a| abort_reason(a.reason)),
+            abort_mode: c.abort.map_or(EXO_ABORT_MODE_NONE, |a| abort_mode(a.mode)),
         }
     }
 }
@@ -138,6 +170,23 @@ fn fallback(f: Fallback) -> ExoFallback {
         Fallback::LastOutput => EXO_FALLBACK_LAST_OUTPUT,
         Fallback::SoftEquality => EXO_FALLBACK_SOFT_EQUALITY,
         Fallback::Hold => EXO_FALLBACK_HOLD,
+    }
+}
+
+fn abort_reason(r: AbortReason) -> ExoAbortReason {
+    match r {
+        AbortReason::QpFallback => EXO_ABORT_QP_FALLBACK,
+        AbortReason::LiftOffLate => EXO_ABORT_LIFT_OFF_LATE,
+        AbortReason::UserForce => EXO_ABORT_USER_FORCE,
+        AbortReason::SensorFault => EXO_ABORT_SENSOR_FAULT,
+    }
+}
+
+fn abort_mode(m: AbortMode) -> ExoAbortMode {
+    match m {
+        AbortMode::Seated => EXO_ABORT_MODE_SEATED,
+        AbortMode::Standing => EXO_ABORT_MODE_STANDING,
+        AbortMode::Descent => EXO_ABORT_MODE_DESCENT,
     }
 }
 

@@ -82,6 +82,18 @@ fn command_dict<'py>(py: Python<'py>, c: &Command, motion: &motion::Motion) -> P
     d.set_item("zmp", array1(py, c.zmp))?;
     d.set_item("chair_force", c.chair_force_n)?;
     d.set_item("fault", c.fault.map(|e| e.to_string()))?;
+    let abort = match c.abort {
+        Some(a) => {
+            let ad = PyDict::new(py);
+            ad.set_item("reason", a.reason.name())?;
+            ad.set_item("mode", a.mode.name())?;
+            ad.set_item("t", a.t)?;
+            ad.set_item("path_end", a.path_end)?;
+            Some(ad)
+        }
+        None => None,
+    };
+    d.set_item("abort", abort)?;
     Ok(d)
 }
 

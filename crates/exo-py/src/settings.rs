@@ -44,7 +44,23 @@ pub(crate) const NAMES: [&str; 33] = [
     "disturbance_enabled",
     "disturbance_gain",
     "disturbance_acceleration_weight",
+    "abort_enabled",
+    "abort_fallback_ticks",
+    "abort_lift_off_margin",
+    "abort_user_force_ratio",
+    "abort_user_force_margin_n",
+    "abort_user_force_ticks",
+    "abort_fault_ticks",
+    "abort_return_min_s",
 ];
+
+/// A tick count >= 1, else ValueError naming the setting.
+fn ticks(name: &str, v: &Bound<'_, PyAny>) -> PyResult<u32> {
+    v.extract::<u32>()
+        .ok()
+        .filter(|n| *n > 0)
+        .ok_or_else(|| PyValueError::new_err(format!("setting {name} must be an integer >= 1")))
+}
 
 /// A finite float, else ValueError naming the setting.
 fn finite(name: &str, v: &Bound<'_, PyAny>) -> PyResult<f64> {
@@ -179,6 +195,15 @@ pub(crate) fn controller_settings(caller: &str, kwargs: Option<&Bound<'_, PyDict
                 }
                 s.disturbance.acceleration_weight = w;
             }
+            "abort_enabled" => s.abort.enabled = flag(name, &v)?,
+            "abort_fallback_ticks" => s.abort.fallback_ticks = ticks(name, &v)?,
+            "abort_user_force_ticks" => s.abort.user_force_ticks = ticks(name, &v)?,
+            "abort_fault_ticks" => s.abort.fault_ticks = ticks(name, &v)?,
+            // Their ranges: `AbortSettings::validate`, a ValueError naming the field at construction.
+            "abort_lift_off_margin" => s.abort.lift_off_margin = finite(name, &v)?,
+            "abort_user_force_ratio" => s.abort.user_force_ratio = finite(name, &v)?,
+            "abort_user_force_margin_n" => s.abort.user_force_margin_n = finite(name, &v)?,
+            "abort_return_min_s" => s.abort.return_min_s = positive(name, &v)?,
             "watchdog_max_age_s" => s.watchdog.max_age_s = positive(name, &v)?,
             "watchdog_max_encoder_residual_rad" => s.watchdog.max_encoder_residual_rad = positive(name, &v)?,
             "watchdog_dead_foot_ticks" => {
@@ -246,6 +271,15 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyR
     d.set_item("disturbance_enabled", s.disturbance.enabled)?;
     d.set_item("disturbance_gain", s.disturbance.gain)?;
     d.set_item("disturbance_acceleration_weight", s.disturbance.acceleration_weight)?;
+    let a = &s.abort;
+    d.set_item("abort_enabled", a.enabled)?;
+    d.set_item("abort_fallback_ticks", a.fallback_ticks)?;
+    d.set_item("abort_lift_off_margin", a.lift_off_margin)?;
+    d.set_item("abort_user_force_ratio", a.user_force_ratio)?;
+    d.set_item("abort_user_force_margin_n", a.user_force_margin_n)?;
+    d.set_item("abort_user_force_ticks", a.user_force_ticks)?;
+    d.set_item("abort_fault_ticks", a.fault_ticks)?;
+    d.set_item("abort_return_min_s", a.return_min_s)?;
     d.set_item(
         "reanchor",
         match s.reanchor {

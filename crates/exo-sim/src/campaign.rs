@@ -5,7 +5,6 @@
 //! - [`case`]: one run's values, drawn from the config by the run's own seed;
 //! - [`scenario`]: a case as a closed-loop run (the sampled user's model, the controller
 //!   fitted to the nearest library user);
-//! - [`outcome`]: how a run ended;
 //! - [`runner`]: the runs on the local cores, journalled and resumed;
 //! - [`summary`]: `campaign.json`, the success rate and its interval;
 //! - [`report`]: `REPORT.md`, the outcomes by cell and factor and the worst runs;
@@ -17,18 +16,17 @@ pub mod case;
 pub mod config;
 pub mod files;
 pub mod journal;
-pub mod outcome;
 pub mod report;
 pub mod runner;
 pub mod scenario;
 pub mod summary;
 pub mod wilson;
 
+pub use crate::outcome::Outcome;
 pub use case::{run_seed, Case, DrawError};
 pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
 pub use files::{campaign, CampaignFilesError};
 pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
-pub use outcome::Outcome;
 pub use runner::{outcome_counts, run, Campaign, CampaignError, CampaignOptions, JOURNAL_FILE};
 pub use summary::CampaignSummary;
 pub use wilson::{wilson, Z95};

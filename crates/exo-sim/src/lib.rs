@@ -12,6 +12,7 @@
 //! - [`closed_loop`]: the plant, the sensing, the controller, the actuation and the user
 //!   wired at 1 kHz;
 //! - [`metrics`]: Section VII-A's metrics and the success rule (`summary.json`);
+//! - [`outcome`]: how a run ended (stood, aborted safely, fell), from its summary;
 //! - [`outputs`]: the run's files (`summary.json`, `report.md`, plots, `run.mcap`);
 //! - [`run`]: one run from a scenario to its files, what `exo-sim stand` and `exo.simulate` call;
 //! - [`robustness`]: the robustness study of Sections VI-C, VII and VIII (`exo-sim robustness`);
@@ -29,6 +30,7 @@ pub mod image_export;
 pub mod initial;
 pub mod metrics;
 pub mod model_summary;
+pub mod outcome;
 pub mod outputs;
 pub mod plan;
 pub mod plants;

@@ -15,6 +15,7 @@ use serde::Serialize;
 
 use crate::closed_loop::{Run, Sample};
 use crate::model_summary::read_sidecar;
+use crate::outcome::{Ending, Outcome};
 use crate::plants::ContactSet;
 use crate::plants::Slip;
 
@@ -161,6 +162,11 @@ pub struct Summary {
     /// The injected sensor and actuator faults (`encoder:131072`, `latency:1`, ...; empty:
     /// none).
     pub faults: Vec<String>,
+    /// How the run ended ([`Outcome`]'s name: `success`, `stood`, `aborted_seated`,
+    /// `aborted_standing`, `fell`, `unfinished`).
+    pub outcome: String,
+    /// The controller's abort, or null.
+    pub abort: Option<AbortSummary>,
     /// The success rule's verdict.
     pub success: bool,
     /// The criteria that failed (empty on success).
@@ -208,6 +214,17 @@ pub struct Summary {
     /// the chair and that estimate's error, the cells and their weights (null: a pinned
     /// motion file).
     pub plan: Option<crate::plan::LibraryPlan>,
+}
+
+/// The controller's abort as `summary.json` records it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AbortSummary {
+    /// Its trigger: `qp_fallback`, `lift_off_late`, `user_force`, `sensor_fault`.
+    pub reason: String,
+    /// What it did: `seated`, `standing`, `descent`.
+    pub mode: String,
+    /// When it began, s.
+    pub t_s: f64,
 }
 
 /// Why the metrics could not be computed.
@@ -365,8 +382,26 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         failures.push(format!("torque bound exceeded by {:.2} N m", violations.torque_nm));
     }
 
+    let abort = run.samples.iter().find_map(|s| s.abort);
+    if let Some(a) = abort {
+        failures.push(format!("aborted at t = {:.3} s ({}, {})", a.t, a.reason.name(), a.mode.name()));
+    }
+    let lifted = violations.foot_lift_off || run.slip.as_ref().is_some_and(|s| s.foot_lift_offs.iter().any(|&n| n > 0));
+    let outcome = Outcome::of(&Ending {
+        diverged: run.stopped.is_some(),
+        lowest_com_m: run.samples.iter().map(|s| s.com[2]).fold(f64::INFINITY, f64::min),
+        foot_lifted: lifted,
+        standing_com_m: nominal_final,
+        final_com_m: final_com,
+        standing_share: FINAL_COM_HEIGHT_FRACTION,
+        stopping: last.phase == Phase::Stopping,
+        success: failures.is_empty(),
+        abort: abort.map(|a| a.mode),
+    });
     let sc = &run.scenario;
     Ok(Summary {
+        outcome: outcome.name().into(),
+        abort: abort.map(|a| AbortSummary { reason: a.reason.name().into(), mode: a.mode.name().into(), t_s: a.t }),
         motion: run.motion.meta.name.replace('_', "-"),
         plant: run.plant_kind.name().to_string(),
         user: sc.user.name(),

@@ -199,6 +199,11 @@ fn report_markdown(
         let _ = writeln!(out, "![{caption}]({file})\n\n*{caption}.*\n");
     }
     let _ = writeln!(out, "**{}**\n", verdict(s));
+    let abort = match &s.abort {
+        Some(a) => format!(" (the controller aborted at t = {:.3} s: {}, {})", a.t_s, a.reason, a.mode),
+        None => String::new(),
+    };
+    let _ = writeln!(out, "Outcome: `{}`{abort}.\n", s.outcome);
     let _ = writeln!(
         out,
         "User model `{}`, chair height {:.3} m, user force {}, spasticity {}, torque deficiency {}; {:.2} s simulated.\n",

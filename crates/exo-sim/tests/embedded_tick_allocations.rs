@@ -5,7 +5,10 @@
 //!   bit (so these are the loop's ticks);
 //! - over forced fallbacks: the soft-equality QP (after the law's QP and its last-output re-solve
 //!   fail) and the hold fallback (all three fail), as exo-control's tests/controller.rs forces
-//!   them; and a refused sensor frame (the safe command).
+//!   them; and a refused sensor frame (the safe command);
+//! - over the safe abort's paths (exo-control's `controller::abort`): the return to the seat,
+//!   the standing set point and the descent with both its legs, each begun on a refused frame
+//!   in the nominal loop's recorded frames, and the dead force sensor worked around while aborted.
 
 #[allow(dead_code)]
 #[path = "../../exo-control/tests/common/mod.rs"]
@@ -15,7 +18,7 @@ mod replay_common;
 use std::collections::BTreeSet;
 
 use common::allocations;
-use exo_control::controller::{Command, Controller, DomainSettings, Fallback, Phase, Sensors};
+use exo_control::controller::{AbortMode, Command, Controller, DomainSettings, Fallback, Phase, Sensors};
 use exo_control::motion::{Knot, Motion};
 use exo_control::qp::QpBackend;
 use exo_dynamics::urdf::Base;
@@ -118,4 +121,51 @@ fn the_hold_fallback_allocates_nothing() {
     motion.meta.friction.gamma_feet_m = 1e-9;
     let seen = forced(&motion, "hold");
     assert!(seen.contains(&Fallback::Hold), "{seen:?}");
+}
+
+/// The nominal chair-to-stand's recorded frames into a controller on the embedded backend that
+/// aborts on one refused frame, the first refused when the loop entered `at` (plus `after`
+/// ticks); every tick counted. Returns the abort's mode and the stages seen after it.
+fn aborted_replay(at: Phase, after: usize, bad_forces: bool) -> (AbortMode, Vec<Phase>) {
+    let mut embedded = settings(QpBackend::Embedded, DomainSettings::default().qp);
+    let rec = Recording::of(&Scenario::default(), embedded);
+    embedded.abort.fault_ticks = 1;
+    let mut ctrl = rec.controller(&embedded);
+    let start = rec.run.samples.iter().position(|s| s.phase == at).expect("the stage") + after;
+    let mut phases = Vec::new();
+    for (k, s) in rec.run.samples.iter().enumerate() {
+        let mut frame = s.input.sensors;
+        if k == start || (bad_forces && k > start) {
+            frame.foot_forces[0][0] = f64::NAN;
+        }
+        let mut ok = false;
+        let n = allocations(|| ok = ctrl.step(&frame, s.input.t).is_ok());
+        assert_eq!(n, 0, "{at:?}: tick {k}: {n} allocations (ok {ok})");
+        let c = ctrl.command();
+        assert!(c.u.iter().all(|u| u.is_finite()), "tick {k}");
+        if c.abort.is_some() && phases.last() != Some(&c.phase) {
+            phases.push(c.phase);
+        }
+    }
+    let mode = ctrl.command().abort.expect("aborted").mode;
+    (mode, phases)
+}
+
+#[test]
+fn the_return_to_the_seat_allocates_nothing() {
+    let (mode, phases) = aborted_replay(Phase::Sitting, 300, true);
+    assert_eq!((mode, phases), (AbortMode::Seated, vec![Phase::Sitting]));
+}
+
+#[test]
+fn the_standing_set_point_abort_allocates_nothing() {
+    let (mode, phases) = aborted_replay(Phase::Stand2, 100, false);
+    assert_eq!((mode, phases), (AbortMode::Standing, vec![Phase::Stopping]));
+}
+
+#[test]
+fn the_descent_allocates_nothing_on_both_legs() {
+    // Stand 1's first ticks: the ZMP still behind the feet, the set point out of reach.
+    let (mode, phases) = aborted_replay(Phase::Stand1, 20, false);
+    assert_eq!((mode, phases), (AbortMode::Descent, vec![Phase::Stand1, Phase::Sitting]));
 }

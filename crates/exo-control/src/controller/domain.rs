@@ -355,14 +355,15 @@ impl DomainController {
     }
 
     /// As [`DomainController::step`], with `observer` updated on this tick's `readings` and its
-    /// joint-torque estimate in the QP's dynamics ([`super::disturbance`]).
+    /// joint-torque estimate in the QP's dynamics ([`super::disturbance`]); `None`: the force
+    /// sensors failed, the last estimate is held.
     pub fn step_observed(
         &mut self,
         t: f64,
         q: &[f64],
         qdot: &[f64],
         observer: &mut DisturbanceObserver,
-        readings: &ForceReadings<'_>,
+        readings: Option<&ForceReadings<'_>>,
     ) -> Result<&DomainCommand, ControlError> {
         self.run(t, q, qdot, None, Some((observer, readings)))
     }
@@ -387,7 +388,7 @@ impl DomainController {
         q: &[f64],
         qdot: &[f64],
         command: Option<&[f64]>,
-        observed: Option<(&mut DisturbanceObserver, &ForceReadings<'_>)>,
+        observed: Option<(&mut DisturbanceObserver, Option<&ForceReadings<'_>>)>,
     ) -> Result<&DomainCommand, ControlError> {
         if !t.is_finite() {
             return Err(ControlError::NonFinite { arg: "t", index: 0 });
@@ -475,6 +476,40 @@ impl DomainController {
         check_finite("qdot", qdot, NV)?;
         let Workspace { model, elim, terms, .. } = &mut *self.ws;
         self.stage.asm.reference.start(model, elim.data_mut(), t0, q, qdot, mode, terms)
+    }
+
+    /// Turns an SU domain's Bezier back to its start at `t0` and re-anchors it on (q, qdot): the
+    /// safe abort's return to the seat ([`super::abort`]; at least `min_duration` s). Returns when
+    /// the way back ends, s. The law, the contacts and the QP stay the stage's. Allocation-free.
+    pub fn reverse(
+        &mut self,
+        t0: f64,
+        q: &[f64],
+        qdot: &[f64],
+        mode: Reanchor,
+        min_duration: f64,
+    ) -> Result<f64, ControlError> {
+        check_finite("q", q, NV)?;
+        check_finite("qdot", qdot, NV)?;
+        let Workspace { model, elim, terms, .. } = &mut *self.ws;
+        self.stage.asm.reference.reverse(model, elim.data_mut(), t0, q, qdot, mode, min_duration, terms)
+    }
+
+    /// [`DomainController::reverse`] for the parked stage `next` (it uses this controller's
+    /// workspace as scratch). Allocation-free.
+    pub(crate) fn reverse_parked(
+        &mut self,
+        next: &mut DomainStage,
+        t0: f64,
+        q: &[f64],
+        qdot: &[f64],
+        mode: Reanchor,
+        min_duration: f64,
+    ) -> Result<f64, ControlError> {
+        check_finite("q", q, NV)?;
+        check_finite("qdot", qdot, NV)?;
+        let Workspace { model, elim, terms, .. } = &mut *self.ws;
+        next.asm.reference.reverse(model, elim.data_mut(), t0, q, qdot, mode, min_duration, terms)
     }
 
     /// Takes over the reference of `other` (an SU controller of the same domain with another

@@ -40,6 +40,15 @@
 //! The [`super::watchdog`] then refuses, the same way, a frame that is stale (its `stamp` too old
 //! or out of order) or inconsistent (encoders jumping past their rates, a foot reading nothing
 //! while the sitting guard relies on it; that one degrades the guard instead of stopping).
+//!
+//! When it cannot go on ([`super::abort`]: the QP falling back, the chair not unloaded past the
+//! sitting curve's end, the expected user force far above the plan, or `step` failing, each for
+//! a stated number of ticks) it aborts, from the next tick whose state is readable: before
+//! lift-off the sitting stage runs its curve back to the seat and rests there; after it the SP
+//! stage takes the final standing set point where that is reachable (stand 2, the ZMP in the
+//! feet polygon), else the standing stage runs its curve back to the lift-off pose and the
+//! sitting stage its own back onto the seat. The stage switches stop for good; while aborted, a
+//! failed force sensor no longer stops the law (the disturbance estimate is held instead).
 #![deny(clippy::indexing_slicing)]
 
 use alloc::boxed::Box;
@@ -48,6 +57,7 @@ use alloc::vec::Vec;
 use exo_dynamics::Model;
 use nalgebra::SVector;
 
+use super::abort::{Abort, AbortMode, AbortMonitor, AbortReason, AbortSettings, TickSigns};
 use super::contact_rows::HalfPlanes;
 use super::disturbance::{DisturbanceObserver, DisturbanceSettings, ForceReadings};
 use super::domain::{DomainCommand, DomainController, DomainSettings, DomainStage, Fallback, SpSettings, Workspace};
@@ -140,6 +150,8 @@ pub struct ControllerSettings {
     pub watchdog: WatchdogSettings,
     /// The joint-torque disturbance estimate from the force sensors ([`super::disturbance`]).
     pub disturbance: DisturbanceSettings,
+    /// The safe abort's triggers ([`super::abort`]).
+    pub abort: AbortSettings,
 }
 
 impl Default for ControllerSettings {
@@ -153,6 +165,7 @@ impl Default for ControllerSettings {
             objectives: Objectives::default(),
             watchdog: WatchdogSettings::default(),
             disturbance: DisturbanceSettings::default(),
+            abort: AbortSettings::default(),
         }
     }
 }
@@ -198,6 +211,8 @@ pub struct Command {
     /// safe one; with `Ok`, a degradation the controller works around (a dead foot sensor while
     /// sitting: [`super::watchdog`]).
     pub fault: Option<ControlError>,
+    /// The abort, once the controller has aborted (it stays for the rest of the run).
+    pub abort: Option<Abort>,
 }
 
 /// Why a stage ends.
@@ -239,6 +254,10 @@ pub struct Controller {
     /// The last tick's time, rates and expected accelerations (the observer's innovation).
     last_motion: Option<(f64, SVector<f64, NV>, SVector<f64, NV>)>,
     command: Command,
+    monitor: AbortMonitor,
+    /// An abort decided, waiting for a tick whose state is readable to begin.
+    pending: Option<AbortReason>,
+    abort: Option<Abort>,
 }
 
 impl core::fmt::Debug for Controller {
@@ -259,6 +278,7 @@ impl Controller {
             return Err(ControlError::BadSetting { field: "stop_phase" });
         }
         settings.watchdog.validate()?;
+        settings.abort.validate()?;
         let last = plan.domains.last().ok_or(ControlError::NoKnots)?;
         let target = last.knots.last().ok_or(ControlError::NoKnots)?;
         let ds = &settings.domain;
@@ -349,6 +369,7 @@ impl Controller {
             zmp: [f64::NAN; 2],
             chair_force_n: f64::NAN,
             fault: None,
+            abort: None,
         };
         Ok(Controller {
             settings: *settings,
@@ -371,13 +392,17 @@ impl Controller {
             )?,
             last_motion: None,
             command,
+            monitor: AbortMonitor::default(),
+            pending: None,
+            abort: None,
         })
     }
 
     /// One tick at time `t` (s, the motion's clock: the first tick starts the first domain).
     /// On a sensor fault, or a failure of the model terms at the state: the error, and
-    /// [`Controller::command`] is the safe command (last torques, clamped; `fault` set). Allocation-free (but for Clarabel's own allocation in a
-    /// solve) and panic-free.
+    /// [`Controller::command`] is the safe command (last torques, clamped; `fault` set); a
+    /// lasting failure aborts (module docs). Allocation-free (but for Clarabel's own allocation
+    /// in a solve) and panic-free.
     pub fn step(&mut self, sensors: &Sensors, t: f64) -> Result<&Command, ControlError> {
         let done = self.tick(sensors, t);
         if let Err(e) = done {
@@ -389,20 +414,135 @@ impl Controller {
             Phase::Stopping => [0.0; 3],
             _ => self.active().feedforward(t).1,
         };
+        self.watch(done.is_err());
+        self.command.abort = self.abort;
         done.map(|()| &self.command)
+    }
+
+    /// Counts this tick's command against the abort triggers; the first that fires is pending.
+    fn watch(&mut self, failed: bool) {
+        if self.abort.is_some() || self.pending.is_some() {
+            return;
+        }
+        let c = &self.command;
+        let signs = TickSigns {
+            failed,
+            fell_back: c.fallback != Fallback::None,
+            sitting_t_bez: (c.phase == Phase::Sitting).then_some(c.t_bez),
+            zeta: c.zeta,
+            zeta_plan: c.zeta_plan,
+        };
+        self.pending = self.monitor.observe(&self.settings.abort, &signs);
+    }
+
+    /// Begins the pending abort at t on (q, qdot) (module docs); nothing when none is pending.
+    /// On an error (a re-anchoring that fails) it stays pending.
+    fn begin_abort(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
+        let Some(reason) = self.pending else { return Ok(()) };
+        let back = self.settings.abort.return_min_s;
+        let z = self.command.zmp;
+        let zmp_in_feet = z.iter().all(|v| v.is_finite()) && self.feet.violation(z) <= 0.0;
+        let abort = match self.phase() {
+            Phase::Sitting => {
+                let path_end = self.live.reverse(t, q, qdot, self.settings.reanchor, back)?;
+                Abort { reason, mode: AbortMode::Seated, t, path_end }
+            }
+            Phase::Stopping => Abort { reason, mode: AbortMode::Standing, t, path_end: t },
+            Phase::Stand2 if zmp_in_feet => {
+                self.switch_to(self.stages.len(), t, q, qdot)?;
+                Abort { reason, mode: AbortMode::Standing, t, path_end: t }
+            }
+            Phase::Stand1 | Phase::Stand2 => {
+                self.back_to_both_polygon()?;
+                let path_end = self.live.reverse(t, q, qdot, self.settings.reanchor, back)?;
+                Abort { reason, mode: AbortMode::Descent, t, path_end }
+            }
+        };
+        self.abort = Some(abort);
+        self.pending = None;
+        Ok(())
+    }
+
+    /// A descent from the chair-to-stand's stand 2 runs on its stand 1 (the same curve, the ZMP
+    /// allowed over the chair's footprint again: stand 2's feet polygon is what the descent
+    /// cannot keep, the CoM being behind the feet): the live stage switches back to the one it
+    /// continues. Nothing for a stage that continues none; on an error the stage stays.
+    fn back_to_both_polygon(&mut self) -> Result<(), ControlError> {
+        let Some(prev) = self.stage.checked_sub(1).filter(|_| self.stages.get(self.stage).is_some_and(|s| s.continues))
+        else {
+            return Ok(());
+        };
+        let Some(mut part) = self.stages.get_mut(prev).and_then(|s| s.part.take()) else { return Ok(()) };
+        if let Err(e) = self.live.continue_parked(&mut part) {
+            if let Some(s) = self.stages.get_mut(prev) {
+                s.part = Some(part);
+            }
+            return Err(e);
+        }
+        let (old, switched) = self.live.switch(part, true);
+        if let Some(s) = self.stages.get_mut(self.stage) {
+            s.part = Some(old);
+        }
+        self.stage = prev;
+        switched
+    }
+
+    /// The descent's second leg: once the standing stage's way back has ended, the sitting
+    /// stage (parked) runs its curve back from its end onto the seat, re-anchored on (q, qdot).
+    /// Nothing otherwise; on an error the descent stays on its first leg.
+    fn sit_back(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
+        let Some(mut abort) = self.abort.filter(|a| a.mode == AbortMode::Descent) else { return Ok(()) };
+        if self.stage == 0 || self.live.phase(t).is_none_or(|p| p + PHASE_TOLERANCE < 1.0) {
+            return Ok(());
+        }
+        let Some(mut part) = self.stages.first_mut().and_then(|s| s.part.take()) else { return Ok(()) };
+        let (u, zeta) = (self.command.u, self.command.zeta);
+        let back = self.settings.abort.return_min_s;
+        let path_end = match self.live.reverse_parked(&mut part, t, q, qdot, self.settings.reanchor, back) {
+            Ok(end) => end,
+            Err(e) => {
+                if let Some(s) = self.stages.first_mut() {
+                    s.part = Some(part);
+                }
+                return Err(e);
+            }
+        };
+        let (old, switched) = self.live.switch(part, false);
+        if let Some(s) = self.stages.get_mut(self.stage) {
+            s.part = Some(old);
+        }
+        self.stage = 0;
+        self.live.set_last_command(&u, &zeta);
+        abort.path_end = path_end;
+        self.abort = Some(abort);
+        switched
+    }
+
+    /// Whether the controller has aborted or will at its next readable tick.
+    fn aborting(&self) -> bool {
+        self.abort.is_some() || self.pending.is_some()
     }
 
     /// The tick of [`Controller::step`]; on success `self.command` is its command.
     fn tick(&mut self, sensors: &Sensors, t: f64) -> Result<(), ControlError> {
-        self.check(sensors, t)?;
+        self.check_state(sensors, t)?;
+        // While aborting, a failed force sensor is worked around (module docs).
+        let force_fault = match self.check_forces(sensors) {
+            Err(e) if self.aborting() => Some(e),
+            other => {
+                other?;
+                None
+            }
+        };
         let sitting_on_feet = sensors.seat_force.is_none() && self.phase() == Phase::Sitting;
         let frame = Frame {
             stamp: sensors.stamp,
             q: &sensors.q,
             qdot: &sensors.qdot,
-            foot_forces: &sensors.foot_forces,
+            foot_forces: if force_fault.is_some() { &[[0.0; 4]; 2] } else { &sensors.foot_forces },
             // The solution's feet Fz (Gamma: right foot 0..6, left 6..12, world z at 2).
-            expected_feet_fz: (sitting_on_feet && self.started).then(|| feet_fz(&self.command.gamma)),
+            expected_feet_fz: (sitting_on_feet && self.started && force_fault.is_none())
+                .then(|| feet_fz(&self.command.gamma)),
         };
         let degraded = self.watchdog.check(&frame, t)?;
         let (q, qdot) = (&sensors.q, &sensors.qdot);
@@ -412,13 +552,15 @@ impl Controller {
             }
             self.started = true;
         }
+        self.begin_abort(t, q, qdot)?;
+        self.sit_back(t, q, qdot)?;
         // A dead foot: the guard takes the chair force of the last solution (watchdog docs).
-        let chair = match degraded {
-            Some(_) => self.command.gamma.get(14).copied().unwrap_or(f64::NAN),
-            None => self.chair_force(sensors),
+        let chair = match (degraded, force_fault) {
+            (None, None) => self.chair_force(sensors),
+            _ => self.command.gamma.get(14).copied().unwrap_or(f64::NAN),
         };
-        if self.stage < self.stages.len() && self.exit_reached(t, chair) {
-            self.advance(t, q, qdot)?;
+        if self.abort.is_none() && self.stage < self.stages.len() && self.exit_reached(t, chair) {
+            self.switch_to(self.stage + 1, t, q, qdot)?;
         }
         let (phase, domain) = match self.stages.get(self.stage) {
             Some(s) => (s.phase, s.domain),
@@ -442,12 +584,13 @@ impl Controller {
         };
         self.last_motion = None;
         // A model failure at this state (a singular D, say) gives the safe command too.
-        let d = *dc.step_observed(t, q, qdot, &mut self.observer, &readings)?;
+        let readings = force_fault.is_none().then_some(&readings);
+        let d = *dc.step_observed(t, q, qdot, &mut self.observer, readings)?;
         if d.fallback != Fallback::Hold {
             self.last_motion = Some((t, qdot_now, *dc.expected_qddot()));
         }
         self.command = command_of(&d, t, phase, domain, t_bez, ny, chair);
-        self.command.fault = degraded;
+        self.command.fault = force_fault.or(degraded);
         Ok(())
     }
 
@@ -510,11 +653,10 @@ impl Controller {
         self.stages.get(self.stage + 1).is_some_and(|s| s.continues)
     }
 
-    /// Moves to the next stage at t: re-anchors (or continues) its Bezier, switches the live
-    /// domain controller to it, seeds its last output. When the re-anchoring fails the stage
-    /// stays (as it was).
-    fn advance(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
-        let next = self.stage + 1;
+    /// Moves to stage `next` (`stages.len()`: stopping, the SP stage) at t: re-anchors (or
+    /// continues) its Bezier, switches the live domain controller to it, seeds its last output.
+    /// When the re-anchoring fails the stage stays (as it was).
+    fn switch_to(&mut self, next: usize, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
         let (u, zeta) = (self.command.u, self.command.zeta);
         let continues = self.stages.get(next).is_some_and(|s| s.continues);
         let slot = match self.stages.get_mut(next) {
@@ -540,7 +682,8 @@ impl Controller {
         switched
     }
 
-    fn check(&self, s: &Sensors, t: f64) -> Result<(), ControlError> {
+    /// The state's checks: t, q, qdot, the stamp (module docs).
+    fn check_state(&self, s: &Sensors, t: f64) -> Result<(), ControlError> {
         if !t.is_finite() {
             return Err(ControlError::NonFinite { arg: "t", index: 0 });
         }
@@ -550,11 +693,7 @@ impl Controller {
         };
         finite("q", &s.q)?;
         finite("qdot", &s.qdot)?;
-        finite("foot_forces", s.foot_forces.as_flattened())?;
         finite("stamp", &[s.stamp])?;
-        if let Some(f) = s.seat_force {
-            finite("seat_force", &[f])?;
-        }
         for (j, (&(lo, hi), &v)) in self.joint_limits.iter().zip(s.q.iter().skip(6)).enumerate() {
             if v < lo - SENSOR_JOINT_MARGIN_RAD || v > hi + SENSOR_JOINT_MARGIN_RAD {
                 return Err(ControlError::SensorOutOfRange { arg: "q", index: 6 + j, value: v });
@@ -562,6 +701,17 @@ impl Controller {
         }
         if let Some((index, &value)) = s.qdot.iter().enumerate().find(|(_, v)| v.abs() > SENSOR_MAX_RATE) {
             return Err(ControlError::SensorOutOfRange { arg: "qdot", index, value });
+        }
+        Ok(())
+    }
+
+    /// The force sensors' checks (module docs).
+    fn check_forces(&self, s: &Sensors) -> Result<(), ControlError> {
+        if let Some(index) = s.foot_forces.as_flattened().iter().position(|v| !v.is_finite()) {
+            return Err(ControlError::NonFinite { arg: "foot_forces", index });
+        }
+        if s.seat_force.is_some_and(|f| !f.is_finite()) {
+            return Err(ControlError::NonFinite { arg: "seat_force", index: 0 });
         }
         let forces = s.foot_forces.as_flattened().iter().chain(s.seat_force.as_ref());
         if let Some((index, &value)) = forces.enumerate().find(|(_, v)| v.abs() > SENSOR_MAX_FORCE_N) {
@@ -612,5 +762,6 @@ fn command_of(d: &DomainCommand, t: f64, phase: Phase, domain: usize, t_bez: f64
         zmp: d.zmp,
         chair_force_n: chair,
         fault: None,
+        abort: None,
     }
 }

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::scenario::stand_command;
 use super::{CampaignSummary, Row};
+use crate::outcome::Outcome;
 
 /// How many failed runs the report lists.
 pub const WORST: usize = 10;
@@ -48,10 +49,12 @@ pub fn render(rows: &[Row], summary: &CampaignSummary) -> String {
         summary.cpu
     );
     md.push_str(
-        "Outcomes: `success` (the success rule holds), `stood` (stood up, the rule failed), `halted` \
-         (neither stood nor fell: the controller held its torques; it has no safe abort yet), `fell` \
-         (the CoM below 0.6 of standing, a foot pulling or lifting off, or the dynamics diverged), \
-         `error` (the run could not be set up).\n\n",
+        "Outcomes: `success` (the success rule holds), `stood` (stood up, the rule failed), \
+         `aborted_seated` (the controller aborted before lift-off and sat the person back down), \
+         `aborted_standing` (it aborted after lift-off and held a standing set point), `fell` (the \
+         CoM below 0.6 of standing, a foot pulling or lifting off, or the dynamics diverged), \
+         `unfinished` (none of these when the run ended), `error` (the run could not be set \
+         up).\n\n",
     );
     success_table(&mut md, rows);
     by_factor(&mut md, rows);
@@ -98,7 +101,8 @@ type Word = fn(&Row) -> String;
 /// Each factor's runs split at its median (numbers) or by value (words): their outcomes.
 fn by_factor(md: &mut String, rows: &[Row]) {
     md.push_str("## Outcomes by factor\n\nEach factor's runs split at its median, or by its value; the share of each outcome.\n\n");
-    md.push_str("| factor | runs | success | stood | halted | fell | error |\n| --- | --- | ---: | ---: | ---: | ---: | ---: |\n");
+    let names: Vec<&str> = Outcome::ALL.iter().map(|o| o.name()).collect();
+    let _ = writeln!(md, "| factor | runs | {} |\n| --- | --- |{}", names.join(" | "), " ---: |".repeat(names.len()));
     let numeric: [(&str, Factor); 10] = [
         ("user_mass_kg", |r| r.case.user_mass_kg),
         ("user_height_m", |r| r.case.user_height_m),
@@ -148,17 +152,9 @@ fn by_factor(md: &mut String, rows: &[Row]) {
 
 fn outcome_row(md: &mut String, factor: &str, range: &str, group: &[&Row]) {
     let n = group.len().max(1) as f64;
-    let share = |o: &str| 100.0 * group.iter().filter(|r| r.outcome == o).count() as f64 / n;
-    let _ = writeln!(
-        md,
-        "| {factor} {range} | {} | {:.0} % | {:.0} % | {:.0} % | {:.0} % | {:.0} % |",
-        group.len(),
-        share("success"),
-        share("stood"),
-        share("halted"),
-        share("fell"),
-        share("error")
-    );
+    let share = |o: Outcome| 100.0 * group.iter().filter(|r| r.outcome == o.name()).count() as f64 / n;
+    let shares: Vec<String> = Outcome::ALL.iter().map(|&o| format!("{:.0} %", share(o))).collect();
+    let _ = writeln!(md, "| {factor} {range} | {} | {} |", group.len(), shares.join(" | "));
 }
 
 /// The library user a run's controller was fitted to (its summary's `plan.controller_user`).

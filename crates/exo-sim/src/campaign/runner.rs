@@ -12,10 +12,10 @@ use rayon::prelude::*;
 use serde_json::{Map, Value};
 use sha2::{Digest, Sha256};
 
-use super::outcome::Outcome;
 use super::{scenario, Case, Config, Header, Journal, JournalError, Row, JOURNAL_VERSION};
 use crate::closed_loop::simulate;
 use crate::metrics::summarize;
+use crate::outcome::Outcome;
 
 /// What a campaign runs.
 #[derive(Debug, Clone)]
@@ -139,14 +139,13 @@ fn one(root: &Path, users: &Path, params: &Parameters, options: &CampaignOptions
         let model = exo_dynamics::Model::from_urdf_file(&model_file, exo_dynamics::urdf::Base::Floating)
             .map_err(|e| format!("{}: {e}", model_file.display()))?;
         let summary = summarize(&run, root, &model).map_err(|e| e.to_string())?;
-        let outcome = Outcome::of(&run, &summary);
         let detail = summary.failures.join("; ");
         let value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
         let mut metrics = Map::new();
         flatten("", &value, &mut metrics);
         // The plant's model file is the run's temporary one; the case holds the user.
         metrics.remove("user");
-        Ok(Row { case: case.clone(), outcome: outcome.name().into(), detail, metrics })
+        Ok(Row { case: case.clone(), outcome: summary.outcome.clone(), detail, metrics })
     })();
     // The model is re-made from the row's values; it is not kept.
     let _ = std::fs::remove_file(&urdf);

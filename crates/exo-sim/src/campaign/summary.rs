@@ -15,7 +15,7 @@ pub struct CampaignSummary {
     pub runs: u64,
     /// The campaign's seed.
     pub seed: u64,
-    /// Runs of each outcome (`success`, `stood`, `halted`, `fell`, `error`).
+    /// Runs of each outcome ([`crate::outcome::Outcome::ALL`]'s names).
     pub outcomes: BTreeMap<&'static str, u64>,
     /// Successes / runs.
     pub success_rate: f64,

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use exo_control::controller::{Fallback, Phase, Sensors};
+use exo_control::controller::{Abort, Fallback, Phase, Sensors};
 use exo_control::qp::QpStatus;
 use exo_control::sensing::RawFrame;
 use exo_control::Motion;
@@ -60,6 +60,8 @@ pub struct Sample {
     pub fallback: Fallback,
     /// A sensor fault the controller reported.
     pub fault: bool,
+    /// The controller's abort, from the tick it began on.
+    pub abort: Option<Abort>,
     /// What the controller read this tick and when it was stepped: replaying these into a
     /// fresh controller of the run's motion and settings repeats its commands.
     pub input: ControllerInput,

@@ -21,6 +21,11 @@ use super::sensing::{Reading, SensorPath};
 use super::user::UserArms;
 use crate::error::SimError;
 use crate::plants::{Inputs, LoopPlant, Slip, Violations};
+use crate::scenario::SETTLE_S;
+
+/// The most time an abort adds to a run past its duration, s: the longest return to the seat
+/// (the sitting domain's duration, about 1 s) and its settling with a wide margin.
+pub const ABORT_EXTENSION_MAX_S: f64 = 5.0;
 
 /// The systems around the plant.
 pub(super) struct Systems {
@@ -49,7 +54,9 @@ pub(super) struct Done {
 }
 
 /// Runs `ticks` ticks on `plant` (its model `plant_model`), calling `progress` with the
-/// fraction done every 100 ticks; a plant failure mid-run ends it (kept in `stopped`).
+/// fraction done every 100 ticks; a plant failure mid-run ends it (kept in `stopped`). When the
+/// controller aborts, the run goes on until the abort's planned path has ended and
+/// [`SETTLE_S`] more, but at most [`ABORT_EXTENSION_MAX_S`] past `ticks`.
 pub(super) fn run<P: LoopPlant>(
     plant: P,
     plant_model: &Model,
@@ -71,7 +78,10 @@ pub(super) fn run<P: LoopPlant>(
     let start = Instant::now();
     let kind = lp.plant.kind();
     let mut stopped = rested.err().map(|e| format!("at t = 0.000 s: {}", SimError::Plant { kind, source: e }));
-    for k in 0..ticks {
+    let dt = lp.plant.dt();
+    let (mut limit, most) = (ticks, ticks + (ABORT_EXTENSION_MAX_S / dt).round() as usize);
+    let mut k = 0;
+    while k < limit {
         if stopped.is_some() {
             break;
         }
@@ -80,9 +90,13 @@ pub(super) fn run<P: LoopPlant>(
             stopped = Some(format!("at t = {t:.3} s: {e}"));
             break;
         }
-        if k % 100 == 0 {
-            progress(k as f64 / ticks as f64);
+        if let Some(a) = lp.systems.ctrl.command().abort {
+            limit = limit.max((((a.path_end + SETTLE_S) / dt).ceil() as usize).min(most));
         }
+        if k % 100 == 0 {
+            progress((k as f64 / limit as f64).min(1.0));
+        }
+        k += 1;
     }
     progress(1.0);
     Done {
@@ -157,6 +171,7 @@ impl<P: LoopPlant> Loop<'_, P> {
             iterations: cmd.iterations,
             fallback: cmd.fallback,
             fault: fault.is_some(),
+            abort: cmd.abort,
             input: ControllerInput { t, sensors, raw },
         };
         geometry.fill(self.plant_model, &mut sample)?;

@@ -118,7 +118,12 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
     let domain = log.channel(
         "/domain",
         "exo.run.Domain",
-        object(&[("t", json!({"type": "number"})), ("phase", string.clone()), ("domain", int.clone())]),
+        object(&[
+            ("t", json!({"type": "number"})),
+            ("phase", string.clone()),
+            ("domain", int.clone()),
+            ("abort", json!({"type": ["string", "null"]})),
+        ]),
     )?;
     let qp = log.channel(
         "/qp",
@@ -209,9 +214,11 @@ pub fn write(run: &Run, path: &Path, root: &Path) -> Result<(), WriteError> {
         if k % TRACKING_EVERY == 0 {
             log.put(tracking, s.t, &json!({"ny": s.ny, "y": s.y[..s.ny.min(s.y.len())]}))?;
         }
-        if stage != Some((s.phase, s.domain)) {
-            stage = Some((s.phase, s.domain));
-            log.put(domain, s.t, &json!({"t": s.t, "phase": s.phase.name(), "domain": s.domain}))?;
+        let aborted = s.abort.map(|a| (a.reason, a.mode));
+        if stage != Some((s.phase, s.domain, aborted)) {
+            stage = Some((s.phase, s.domain, aborted));
+            let abort = s.abort.map(|a| format!("{}:{}", a.reason.name(), a.mode.name()));
+            log.put(domain, s.t, &json!({"t": s.t, "phase": s.phase.name(), "domain": s.domain, "abort": abort}))?;
         }
     }
 

@@ -252,7 +252,8 @@ impl Assembly {
 
     /// Every value of the QP at (t, q, qdot) (inputs checked by the caller) into `ws`.
     /// `advance`: this is a tick (the SP integral moves on); `false` only for the set-up. With
-    /// `observed`, the observer's estimate at this state enters the dynamics
+    /// `observed`, the observer's estimate at this state (updated on the readings, held without
+    /// them) enters the dynamics
     /// ([`super::super::disturbance`]).
     #[allow(clippy::too_many_arguments)]
     pub fn assemble(
@@ -264,11 +265,14 @@ impl Assembly {
         command: Option<&[f64]>,
         reference: Option<([f64; NU], [f64; 3])>,
         advance: bool,
-        observed: Option<(&mut DisturbanceObserver, &ForceReadings<'_>)>,
+        observed: Option<(&mut DisturbanceObserver, Option<&ForceReadings<'_>>)>,
     ) -> Result<(), ControlError> {
         ws.elim.update(&ws.model, q, qdot)?;
         if let Some((observer, readings)) = observed {
-            let d = *observer.update(&ws.elim, readings);
+            let d = match readings {
+                Some(r) => *observer.update(&ws.elim, r),
+                None => *observer.estimate(),
+            };
             ws.elim.add_joint_torque(&d);
         }
         ws.rows.update(&ws.elim);

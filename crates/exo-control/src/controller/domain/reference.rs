@@ -33,9 +33,19 @@ pub(super) struct Feedforward {
 pub(super) enum Reference {
     /// SU: the outputs (the motion's virtual constraints, or a literature set) against the
     /// Bezier, with the knots' feedforward.
-    Bezier { outputs: OutputSet, bezier: BezierOutputs, feedforward: Vec<Feedforward> },
+    Bezier { outputs: OutputSet, bezier: BezierOutputs, feedforward: Vec<Feedforward>, reversed: Option<Reversal> },
     /// SP: the set-point outputs held at `target`.
     SetPoint(SetPoint),
+}
+
+/// The clock of a Bezier run backwards (the safe abort's return to the seat): the feedforward
+/// of the motion's time tau = `tau0` - `rate` (t - `t0`), so that each posture of the way back
+/// gets the knots' torques and user force of the same posture on the way up.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Reversal {
+    t0: f64,
+    tau0: f64,
+    rate: f64,
 }
 
 /// SP's set point, its knee integral and the joint bounds it keeps.
@@ -60,7 +70,7 @@ impl Reference {
     /// SU on `outputs` against `bezier`, the feedforward from `knots`.
     pub fn bezier(outputs: OutputSet, bezier: BezierOutputs, knots: &[PlanKnot]) -> Self {
         let feedforward = knots.iter().map(|k| Feedforward { t: k.t, u: k.u, zeta: k.zeta_torso }).collect();
-        Reference::Bezier { outputs, bezier, feedforward }
+        Reference::Bezier { outputs, bezier, feedforward, reversed: None }
     }
 
     /// SP holding eq. 35's outputs at their values in `target_q` (18) on `model`, the joints in
@@ -142,9 +152,10 @@ impl Reference {
 
     /// u*(t), zeta*(t): linear between the knots, held outside them; zeros for SP.
     pub fn feedforward(&self, t: f64) -> ([f64; NU], [f64; 3]) {
-        let Reference::Bezier { feedforward: ff, .. } = self else {
+        let Reference::Bezier { feedforward: ff, reversed, .. } = self else {
             return ([0.0; NU], [0.0; 3]);
         };
+        let t = reversed.map_or(t, |r| r.tau0 - r.rate * (t - r.t0));
         let i = ff.partition_point(|k| k.t <= t);
         let (k0, k1) = match (i.checked_sub(1).and_then(|j| ff.get(j)), ff.get(i)) {
             (Some(a), Some(b)) => (a, b),
@@ -189,6 +200,35 @@ impl Reference {
             }
         }
         Ok(())
+    }
+
+    /// SU: turns the Bezier back at `t0` to its start (the safe abort's return to the seat,
+    /// [`BezierOutputs::reverse_to_start`] from the phase reached, at least `min_duration` s)
+    /// and re-anchors it there on (q, qdot) as [`Reference::start`] does; the feedforward runs
+    /// back with it ([`Reversal`]). Returns when the way back ends, s. SP: an error.
+    #[allow(clippy::too_many_arguments)]
+    pub fn reverse(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        t0: f64,
+        q: &[f64],
+        qdot: &[f64],
+        mode: Reanchor,
+        min_duration: f64,
+        terms: &mut OutputTerms,
+    ) -> Result<f64, ControlError> {
+        let Reference::Bezier { outputs, bezier, reversed, .. } = self else {
+            return Err(ControlError::BadSetting { field: "reverse: the SP stage has no curve" });
+        };
+        outputs.evaluate(model, data, q, qdot, terms)?;
+        let s = bezier.phase(t0).clamp(0.0, 1.0);
+        // The nominal time at the phase reached: the motion's own start, not the re-anchored one.
+        let (nominal_start, duration) = (bezier.nominal_t_start(), bezier.duration());
+        let back = bezier.reverse_to_start(s, min_duration)?;
+        bezier.reanchor_to(t0, terms, mode)?;
+        *reversed = Some(Reversal { t0, tau0: nominal_start + s * duration, rate: s * duration / back });
+        Ok(t0 + back)
     }
 
     /// Takes over `other`'s re-anchored Bezier (the same SU domain under another polygon);
