@@ -100,6 +100,12 @@ typedef uint32_t exo_qp_status;
 // Which line of defence produced the torques (`exo_command.fallback`).
 typedef uint32_t exo_fallback;
 
+// Why the controller aborted (`exo_command.abort_reason`; exo-control's `controller::abort`).
+typedef uint32_t exo_abort_reason;
+
+// What the abort does (`exo_command.abort_mode`).
+typedef uint32_t exo_abort_mode;
+
 // What one tick commands. SI units; vectors in the orders stated per field.
 typedef struct {
   // The tick's time, s (`exo_step`'s `t`).
@@ -142,6 +148,11 @@ typedef struct {
   // the controller worked around while returning `EXO_OK`, such as a dead foot sensor while
   // sitting, shows here only).
   exo_status fault;
+  // Why the controller aborted (`EXO_ABORT_*`; `EXO_ABORT_NONE` until it does, then for the
+  // rest of the run: it never resumes standing).
+  exo_abort_reason abort_reason;
+  // What the abort does (`EXO_ABORT_MODE_*`).
+  exo_abort_mode abort_mode;
 } exo_command;
 
 // Sitting: on the feet and the chair.
@@ -167,6 +178,34 @@ typedef struct {
 
 // No QP solved: the last torques, clamped to the torque bounds (the safe command).
 #define EXO_FALLBACK_HOLD 3
+
+// It has not aborted.
+#define EXO_ABORT_NONE 0
+
+// The QP fell back for the stated number of ticks.
+#define EXO_ABORT_QP_FALLBACK 1
+
+// The chair was still loaded the stated margin past the sitting curve's end.
+#define EXO_ABORT_LIFT_OFF_LATE 2
+
+// The expected user force ran far above the plan for the stated number of ticks.
+#define EXO_ABORT_USER_FORCE 3
+
+// `exo_step` failed for the stated number of ticks.
+#define EXO_ABORT_SENSOR_FAULT 4
+
+// It has not aborted.
+#define EXO_ABORT_MODE_NONE 0
+
+// Before lift-off: back to the seat along the reversed sitting curve, then resting there.
+#define EXO_ABORT_MODE_SEATED 1
+
+// After lift-off: holding the final standing set point.
+#define EXO_ABORT_MODE_STANDING 2
+
+// After lift-off, the standing set point out of reach: the standing curve reversed to the
+// lift-off pose, then the sitting curve reversed onto the seat.
+#define EXO_ABORT_MODE_DESCENT 3
 
 // No solve ran.
 #define EXO_QP_UNSOLVED 0

@@ -38,8 +38,8 @@ fn a_lasting_fault_before_lift_off_returns_the_user_to_the_seat() {
     let (run, s) = dropout(0.5, 0.2, None);
     let a = run.samples.iter().find_map(|x| x.abort).expect("aborted");
     assert_eq!((a.reason, a.mode), (AbortReason::SensorFault, AbortMode::Seated), "{a:?}");
-    // 50 refused ticks from 0.5 s, begun on the next one.
-    assert!((a.t - 0.551).abs() < 1e-9, "{a:?}");
+    // 50 refused ticks, 0.500 s to 0.549 s, begun on the next one.
+    assert!((a.t - 0.55).abs() < 1e-9, "{a:?}");
     assert_eq!(s.outcome, "aborted_seated", "{:?}", s.failures);
     assert!(run.lift_off.is_none(), "it never left the chair");
     let first = run.samples.first().expect("samples").com;
