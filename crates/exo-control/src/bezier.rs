@@ -278,11 +278,11 @@ impl BezierOutputs {
             let mut buf = self.nominal[r];
             let mut left = [0.0; MAX_COEFFS];
             left[0] = buf[0];
-            for level in 1..=m {
+            for (level, l) in left.iter_mut().enumerate().take(m + 1).skip(1) {
                 for k in 0..=m - level {
                     buf[k] = (1.0 - s) * buf[k] + s * buf[k + 1];
                 }
-                left[level] = buf[0];
+                *l = buf[0];
             }
             for k in 0..=m {
                 self.nominal[r][k] = left[m - k];
