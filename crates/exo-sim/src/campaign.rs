@@ -5,7 +5,6 @@
 //! - [`case`]: one run's values, drawn from the config by the run's own seed;
 //! - [`scenario`]: a case as a closed-loop run (the sampled user's model, the controller
 //!   fitted to the nearest library user);
-//! - [`outcome`]: how a run ended;
 //! - [`case_run`]: one run by its index, the function every backend calls;
 //! - [`backend`]: where the pending runs run (the local cores; the wheel adds Ray);
 //! - [`runner`]: the runs on a backend, journalled and resumed;
@@ -25,7 +24,6 @@ pub mod case_run;
 pub mod config;
 pub mod files;
 pub mod journal;
-pub mod outcome;
 pub mod plots;
 pub mod report;
 pub mod runner;
@@ -34,13 +32,13 @@ pub mod scenario;
 pub mod summary;
 pub mod wilson;
 
+pub use crate::outcome::Outcome;
 pub use backend::{Backend, Local, RowSink};
 pub use case::{run_seed, Case, DrawError};
 pub use case_run::{error_row, run_case, run_cases};
 pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
 pub use files::{campaign, campaign_on, load_config, CampaignFilesError};
 pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
-pub use outcome::Outcome;
 pub use runner::{outcome_counts, run, Campaign, CampaignError, CampaignOptions, JOURNAL_FILE};
 pub use runs_table::RUNS_TABLE_FILE;
 pub use summary::CampaignSummary;

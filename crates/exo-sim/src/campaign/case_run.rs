@@ -8,10 +8,10 @@ use std::path::Path;
 use exo_model::{generate_urdf, Parameters, UserSpec};
 use serde_json::{Map, Value};
 
-use super::outcome::Outcome;
 use super::{scenario, CampaignError, Case, Config, Row};
 use crate::closed_loop::simulate;
 use crate::metrics::summarize;
+use crate::outcome::Outcome;
 
 /// An `error` row of run `index`: its drawn case (the nominal one where it cannot be drawn),
 /// `detail` saying why.
@@ -55,14 +55,15 @@ pub fn run_case(root: &Path, scratch: &Path, params: &Parameters, config: &Confi
         let model = exo_dynamics::Model::from_urdf_file(&model_file, exo_dynamics::urdf::Base::Floating)
             .map_err(|e| format!("{}: {e}", model_file.display()))?;
         let summary = summarize(&run, root, &model).map_err(|e| e.to_string())?;
-        let outcome = Outcome::of(&run, &summary);
         let detail = summary.failures.join("; ");
         let value = serde_json::to_value(&summary).map_err(|e| e.to_string())?;
         let mut metrics = Map::new();
         flatten("", &value, &mut metrics);
-        // The plant's model file is the run's temporary one; the case holds the user.
+        // The plant's model file is the run's temporary one; the case holds the user, the row
+        // its outcome.
         metrics.remove("user");
-        Ok(Row { case: case.clone(), outcome: outcome.name().into(), detail, metrics })
+        metrics.remove("outcome");
+        Ok(Row { case: case.clone(), outcome: summary.outcome.clone(), detail, metrics })
     })();
     // The model is re-made from the row's values; it is not kept.
     let _ = std::fs::remove_file(&urdf);

@@ -47,10 +47,12 @@ pub fn render(rows: &[Row], summary: &CampaignSummary, plots: &Plots) -> String 
         summary.cpu
     );
     md.push_str(
-        "Outcomes: `success` (the success rule holds), `stood` (stood up, the rule failed), `halted` \
-         (neither stood nor fell: the controller held its torques; it has no safe abort yet), `fell` \
-         (the CoM below 0.6 of standing, a foot pulling or lifting off, or the dynamics diverged), \
-         `error` (the run could not be set up).\n\n",
+        "Outcomes: `success` (the success rule holds), `stood` (stood up, the rule failed), \
+         `aborted_seated` (the controller aborted before lift-off and sat the person back down), \
+         `aborted_standing` (it aborted after lift-off and held a standing set point), `fell` (the \
+         CoM below 0.6 of standing, a foot pulling or lifting off, or the dynamics diverged), \
+         `unfinished` (none of these when the run ended), `error` (the run could not be set \
+         up).\n\n",
     );
     success_table(&mut md, rows, plots.success_map.as_deref());
     by_factor(&mut md, rows, plots.failure_modes.as_deref());

@@ -9,8 +9,8 @@ use std::time::Instant;
 
 use sha2::{Digest, Sha256};
 
-use super::outcome::Outcome;
 use super::{error_row, Backend, Config, Header, Journal, JournalError, Row, JOURNAL_VERSION};
+use crate::outcome::Outcome;
 
 /// What a campaign runs.
 #[derive(Debug, Clone)]
