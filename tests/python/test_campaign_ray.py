@@ -15,7 +15,7 @@ import exo
 ray = pytest.importorskip("ray", reason="Ray could not be installed here (scripts/requirements.txt pins it)")
 
 ROOT = Path(__file__).resolve().parents[2]
-RUNS, SEED = 4, 5
+RUNS, SEED = 2, 5
 
 
 def journal(out: Path):

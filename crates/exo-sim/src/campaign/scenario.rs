@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use exo_control::plan::Friction;
+use exo_control::qp::QpBackend;
 use exo_model::parameter_file::TableUser;
 use exo_model::Parameters;
 
@@ -20,6 +21,11 @@ use crate::scenario::{Scenario, Spasticity, TorqueDeficiency, UserChoice, UserFo
 /// The IMU's rate noise per degree of orientation noise, deg/s (the robustness study's
 /// 0.05 deg with 0.2 deg/s).
 pub const GYRO_NOISE_PER_DEG: f64 = 4.0;
+
+/// The controller's QP solver in a campaign: the embedded one, which the device's firmware runs
+/// (crates/exo-control/src/embedded_qp; Clarabel, the std build's reference, agrees to 1e-6 on
+/// the torques and gives the same robustness verdicts, benches/README.md).
+pub const CAMPAIGN_QP_BACKEND: QpBackend = QpBackend::Embedded;
 
 /// The library user nearest to a user of `mass_kg` and `height_m` among Table 1's users of the
 /// model parameters (`exo_nominal` is the library's `nominal`), each axis scaled by the designed
@@ -71,6 +77,7 @@ pub fn scenario(params: &Parameters, case: &Case, plant_urdf: &Path) -> Result<(
     let mut settings = RunSettings { plant_kind, ..RunSettings::default() };
     settings.plant.substeps = STUDY_SUBSTEPS;
     settings.plant.friction = plant_friction(case.mu_feet, case.mu_chair);
+    settings.controller.domain.backend = CAMPAIGN_QP_BACKEND;
     Ok((scenario, settings))
 }
 
@@ -121,5 +128,6 @@ pub fn stand_command(case: &Case, controller_user: &str) -> String {
     add("fault-seed", case.seed.to_string());
     add("substeps", STUDY_SUBSTEPS.to_string());
     add("plant", case.plant.clone());
+    add("qp-backend", CAMPAIGN_QP_BACKEND.name().to_string());
     line
 }
