@@ -41,16 +41,17 @@ pub fn draw(dir: &Path, rows: &[Row]) -> std::io::Result<Plots> {
     Ok(Plots { success_map: Some(SUCCESS_MAP_PNG.into()), failure_modes: Some(FAILURE_MODES_PNG.into()) })
 }
 
-/// An outcome's colour: success green, fell red, error grey, the others the series colours.
+/// An outcome's colour, each its own: success green, fell red, error grey, the others series
+/// colours.
 pub fn outcome_color(o: Outcome) -> RGBColor {
     match o {
         Outcome::Success => RGBColor(44, 160, 44),
+        Outcome::Stood => color(1),
+        Outcome::AbortedSeated => color(4),
+        Outcome::AbortedStanding => color(5),
         Outcome::Fell => RGBColor(214, 39, 40),
+        Outcome::Unfinished => color(0),
         Outcome::Error => GREY,
-        other => {
-            let k = Outcome::ALL.iter().position(|&a| a == other).unwrap_or(0);
-            [color(0), color(1), color(4), color(5)][k % 4]
-        }
     }
 }
 
