@@ -221,3 +221,27 @@ fn the_solver_state_is_the_stated_size() {
     eprintln!("EmbeddedQp: {bytes} bytes");
     assert!((30 * 1024..36 * 1024).contains(&bytes), "{bytes} bytes");
 }
+
+/// A sparse QP after a dense one in the same storage (the controller's soft-equality QP after
+/// its law's): the positions off the sparse pattern are zero, not the dense QP's values, so the
+/// solve is that of a fresh solver.
+#[test]
+fn reset_clears_the_rows_a_sparse_update_leaves() {
+    use exo_control::embedded_qp::{EmbeddedQp, EmbeddedQpData, EmbeddedSettings};
+    let s = EmbeddedSettings::default();
+    let p = [1.0, 0.0, 1.0];
+    let q = [-2.0, -2.0];
+    let dense = EmbeddedQpData { p: &p, q: &q, a_eq: &[], b_eq: &[], a_in: &[1.0, 5.0, 7.0, 1.0], b_in: &[0.5, 0.5] };
+    let mut qp = EmbeddedQp::new(2, 0, 2, &s).unwrap();
+    qp.update(&dense).unwrap();
+    qp.solve().unwrap();
+    // x_0 <= 0.5, x_1 <= 0.5 on the diagonal positions only.
+    let sparse = EmbeddedQpData { p: &p, q: &q, a_eq: &[], b_eq: &[], a_in: &[1.0, 1.0], b_in: &[0.5, 0.5] };
+    qp.reset(2, 0, 2).unwrap();
+    qp.update_sparse(&sparse, &[], &[0, 3]).unwrap();
+    let x = qp.solve().unwrap().x.to_vec();
+    let mut fresh = EmbeddedQp::new(2, 0, 2, &s).unwrap();
+    fresh.update_sparse(&sparse, &[], &[0, 3]).unwrap();
+    assert_eq!(x, fresh.solve().unwrap().x.to_vec());
+    assert!((x[0] - 0.5).abs() < 1e-12 && (x[1] - 0.5).abs() < 1e-12, "{x:?}");
+}

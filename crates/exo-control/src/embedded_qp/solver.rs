@@ -132,12 +132,20 @@ impl EmbeddedQp {
     /// Makes this the solver of a new QP of `n` variables, `m_eq` equality and `m_in` inequality
     /// rows, as [`EmbeddedQp::new`] would build it (no data, no warm start), in place: one
     /// storage serves QPs of different shapes in turn. On error nothing changes.
-    /// Allocation-free. P, A and their transform (27 kB) are left as they are, not cleared:
-    /// nothing reads them before the next [`EmbeddedQp::update`] writes them (a solve before it
-    /// is refused); clearing them cost a stage switch of the controller (benches/README.md).
+    /// Allocation-free. A's rows of the new shape (m x n) are cleared, since
+    /// [`EmbeddedQp::update_sparse`] keeps the positions off its pattern; P, the rest of A and
+    /// the transform are left as they are: nothing reads them before the next
+    /// [`EmbeddedQp::update`] writes them (a solve before it is refused); clearing all 27 kB
+    /// cost a stage switch of the controller (benches/README.md).
     pub fn reset(&mut self, n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpError> {
         check_capacity(n, m_eq, m_in)?;
         (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
+        // The new shape's part of A is cleared: `update_sparse` writes only its pattern's
+        // positions and keeps the others, which must be zero, not the last QP's values (a
+        // sparse QP retargeted after a dense one otherwise solves that QP's stale entries).
+        for row in &mut self.a[..m_eq + m_in] {
+            row[..n].fill(0.0);
+        }
         self.has_data = false;
         self.q = [0.0; MAX_VARS];
         self.b = [0.0; MAX_ROWS];
