@@ -10,10 +10,10 @@ use core::sync::atomic::{AtomicUsize, Ordering};
 use embedded_alloc::LlffHeap;
 
 /// The arena's bytes: what construction needs with room to spare. Measured (result.json's
-/// `ram.heap_high_water_bytes`): 234 500 bytes for chair-to-stand and 235 900 for the crouch
+/// `ram.heap_high_water_bytes`): 234 564 bytes for chair-to-stand and 235 964 for the crouch
 /// (the plan's parts the image decodes into, its knots read in place from flash, then the
 /// controller, boxed, and the estimator; exo-control's lib.rs, "Allocation"): 234 KiB leaves
-/// 3 716 bytes (1.6 %) over the larger. Construction allocates the same for the same image, so
+/// 3 652 bytes (1.5 %) over the larger. Construction allocates the same for the same image, so
 /// the margin covers these two motions; a larger image needs its own measurement (scripts/pil
 /// fails when the heap runs out).
 pub const ARENA_BYTES: usize = 234 * 1024;
