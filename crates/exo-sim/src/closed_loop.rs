@@ -44,7 +44,7 @@ use crate::initial::{seated_pose, Soles};
 use crate::plan;
 use crate::plants::ideal::{IdealPlant, PlantSettings};
 use crate::plants::rapier::{RapierLoop, RapierPlant, RapierSettings};
-use crate::plants::{ContactSet, LoopPlant, PlantKind};
+use crate::plants::{ContactSet, LoopPlant, PlantKind, Seat};
 use crate::scenario::{Scenario, SETTLE_S};
 use geometry::Geometry;
 use wiring::Systems;
@@ -124,6 +124,9 @@ pub fn simulate(
             let mut plant = IdealPlant::new(plant_model.clone(), plant_settings).map_err(build_err)?;
             plant.set_state(&q0, &[0.0; 18], 0.0).map_err(plant_err)?;
             plant.set_contacts(ContactSet::Sitting).map_err(plant_err)?;
+            // The seat where rapier's is, its top where the plant holds the person.
+            let top_z = plant.anchors().chair.z;
+            plant.set_seat(Some(Seat::ahead_of(seat_motion.meta.chair_point_m[0], top_z))).map_err(plant_err)?;
             BuiltPlant::Ideal(Box::new(plant))
         }
         PlantKind::Rapier => {
@@ -132,8 +135,7 @@ pub fn simulate(
                 mu_feet: fr.mu_feet,
                 mu_chair: fr.mu_chair,
                 chair_height,
-                // The seat's front edge 0.2 m ahead of the optimisation's chair point.
-                seat_front_x: seat_motion.meta.chair_point_m[0] + 0.2,
+                seat_front_x: Seat::ahead_of(seat_motion.meta.chair_point_m[0], chair_height).front_x,
                 ..settings.rapier
             };
             let mut plant = RapierPlant::new(&plant_model, rapier_settings).map_err(build_err)?;

@@ -8,6 +8,7 @@
 //! - [`inputs`], [`wrenches`], [`readings`], [`violations`]: what both plants share;
 //! - [`loop_plant`]: the trait, what a tick leaves ([`TickEnd`]) and the rapier slip record;
 //! - [`kind`]: the choice between the plants;
+//! - [`seat`]: the chair's seat both plants touch;
 //! - [`ideal`], [`rapier`]: the plants.
 
 pub mod error;
@@ -17,6 +18,7 @@ pub mod kind;
 pub mod loop_plant;
 pub mod rapier;
 pub mod readings;
+pub mod seat;
 pub mod violations;
 pub mod wrenches;
 
@@ -25,5 +27,6 @@ pub use inputs::Inputs;
 pub use kind::PlantKind;
 pub use loop_plant::{LoopPlant, PlantOutput, Slip, TickEnd};
 pub use readings::{FootSensors, Imu, Readings, CORNERS};
+pub use seat::Seat;
 pub use violations::Violations;
 pub use wrenches::{ContactSet, Wrenches, GAMMA_LEN};

@@ -1,14 +1,16 @@
 //! The safe abort (issue 20) in the closed loop on the ideal plant: a lasting sensor fault
 //! before lift-off returns the user to the seat (`aborted_seated`), one in stand 2 holds the
-//! standing set point (`aborted_standing`), one in stand 1 descends; the run goes on until the
-//! abort's path has ended; a nominal run never aborts and is the same with the triggers off,
-//! bit for bit. exo-control's tests/abort.rs forces each trigger on the controller alone.
+//! standing set point (`aborted_standing`), one in stand 1 descends and the plant touches down
+//! on the seat again (`aborted_seated`); the run goes on until the abort's path has ended; a
+//! nominal run never aborts and is the same with the triggers off, bit for bit. exo-control's
+//! tests/abort.rs forces each trigger on the controller alone.
 
 use std::path::PathBuf;
 
 use exo_control::controller::{AbortMode, AbortReason};
 use exo_sim::closed_loop::{simulate, Run, RunSettings};
 use exo_sim::metrics::{summarize, Summary};
+use exo_sim::plants::ContactSet;
 use exo_sim::scenario::faults::Faults;
 use exo_sim::scenario::{MotionChoice, Scenario, SETTLE_S};
 
@@ -56,6 +58,20 @@ fn a_lasting_fault_in_stand_2_holds_the_standing_set_point() {
     assert_eq!(s.outcome, "aborted_standing", "{:?}", s.failures);
     assert!(s.final_com_height_m > 0.95 * s.nominal_final_com_height_m, "{}", s.final_com_height_m);
     assert!(!s.success, "an aborted run is not a success");
+}
+
+#[test]
+fn a_lasting_fault_in_stand_1_descends_back_onto_the_seat() {
+    let (run, s) = dropout(1.8, 0.2, None);
+    let a = run.samples.iter().find_map(|x| x.abort).expect("aborted");
+    assert_eq!((a.reason, a.mode), (AbortReason::SensorFault, AbortMode::Descent), "{a:?}");
+    assert!(run.lift_off.is_some_and(|t| t < a.t), "after lift-off: {:?} {a:?}", run.lift_off);
+    // The plant touched down on the seat and the person rests there, as seated at the start.
+    let last = run.samples.last().expect("samples");
+    assert_eq!(last.contacts, ContactSet::Sitting);
+    let first = run.samples.first().expect("samples").com;
+    assert!((last.com[2] - first[2]).abs() < 0.02, "seated again: CoM z {:.3} from {:.3}", last.com[2], first[2]);
+    assert_eq!(s.outcome, "aborted_seated", "{:?}", s.failures);
 }
 
 #[test]

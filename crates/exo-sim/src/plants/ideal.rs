@@ -39,6 +39,13 @@
 //!   that dips below 0 and comes back within one substep (0.25 ms) goes unseen. A force
 //!   already <= 0 at a tick's start (the new inputs unload the chair at once) lifts off at
 //!   that instant.
+//! - Touchdown: while standing on a plant given a [`Seat`] ([`IdealPlant::set_seat`]), the
+//!   `sitting_point` coming down through the seat's top over its rectangle is located in time
+//!   as the lift-off is (the gap to the top crossing 0 inside a substep) and the plant
+//!   switches to sitting there, the chair anchored where the point touched, by a plastic
+//!   impact ([`IdealPlant::project_velocity`]'s projection: the point stops, feet included).
+//!   So a controlled descent after lift-off can end seated, as on a real chair. Reported in
+//!   [`StepReport::touchdown`]. Off with the guard, and without a seat (a plant alone).
 //! - Violations: a foot's Fz < 0, friction-cone and torsion excesses, recorded, never acted
 //!   on ([`Violations`]).
 //! - Sensors: [`IdealPlant::read_sensors`].
@@ -87,6 +94,7 @@ use nalgebra::Vector3;
 
 use crate::plants::error::{copy_checked, frame, BuildError, PlantError, NON_FINITE};
 use crate::plants::readings::{Readings, SensorSource, SoleSensors};
+use crate::plants::seat::Seat;
 use crate::plants::violations::Violations;
 use crate::plants::wrenches::{ContactSet, Wrenches, GAMMA_LEN};
 use crate::plants::Inputs;
@@ -116,6 +124,8 @@ pub struct StepReport {
     pub contacts: ContactSet,
     /// The chair lift-off, if it happened during this step.
     pub lift_off: Option<LiftOff>,
+    /// When the person touched down on the seat during this step (module docs), s.
+    pub touchdown: Option<f64>,
     /// The violations of this step's samples.
     pub violations: Violations,
 }
@@ -143,6 +153,10 @@ pub struct IdealPlant {
     contacts: ContactSet,
     anchors: Anchors,
     guard: bool,
+    /// The seat the person can touch down on after lift-off.
+    seat: Option<Seat>,
+    /// The sitting point's placement for the touchdown guard (apart from the KKT's data).
+    seat_data: Data,
     /// Whether `kkt` holds the factorisation at (state, contacts).
     prepared: bool,
     /// The inputs last applied.
@@ -172,6 +186,7 @@ impl IdealPlant {
         let imu = frame(&model, "imu")?;
         let soles = [SoleSensors::new(&model, "r")?, SoleSensors::new(&model, "l")?];
         let kkt = Kkt::new(&model, frames);
+        let seat_data = Data::new(&model);
         let identity = exo_dynamics::Se3::IDENTITY;
         let mut plant = Self {
             model,
@@ -186,6 +201,8 @@ impl IdealPlant {
             contacts: ContactSet::None,
             anchors: Anchors { right_foot: identity, left_foot: identity, chair: Vector3::zeros() },
             guard: settings.chair_guard,
+            seat: None,
+            seat_data,
             prepared: false,
             inputs: HeldInputs::ZERO,
             last: None,
@@ -249,6 +266,24 @@ impl IdealPlant {
     /// for analysis).
     pub fn set_chair_guard(&mut self, on: bool) {
         self.guard = on;
+    }
+
+    /// Sets the seat the standing person touches down on (module docs); `None`: no seat.
+    pub fn set_seat(&mut self, seat: Option<Seat>) -> Result<(), PlantError> {
+        if let Some(s) = seat {
+            for (arg, value) in [("seat.top_z", s.top_z), ("seat.front_x", s.front_x)] {
+                if !value.is_finite() {
+                    return Err(PlantError::Argument { arg, value, rule: "must be finite" });
+                }
+            }
+        }
+        self.seat = seat;
+        Ok(())
+    }
+
+    /// The seat, if one is set.
+    pub fn seat(&self) -> Option<Seat> {
+        self.seat
     }
 
     /// The evaluation at the current state with the inputs last applied, if one was made
@@ -404,7 +439,11 @@ impl IdealPlant {
         let mut contacts = self.contacts;
         let mut t = t0;
         let mut lift_off = None;
+        let mut touchdown = None;
         let mut viol = Violations::default();
+        // The sitting point's height over the seat at the substep's start, while it can touch
+        // down.
+        let mut gap = self.seat_gap(&st, contacts)?;
 
         // k1 of the first substep: the factorisation at the current state may be cached (it
         // does not depend on the inputs); the solve is redone for the new inputs.
@@ -448,6 +487,31 @@ impl IdealPlant {
                 end = if rest > 0.0 { self.rk4(&c.state_hi, &ae, rest, contacts, inputs, te)? } else { c.state_hi };
                 self.prepare(&end, contacts, t_end)?;
                 (a_end, g_end) = self.kkt.solve(inputs);
+            } else if let (Some(g0), Some(seat)) = (gap, self.seat) {
+                let g1 = self.seat_gap(&end, contacts)?.unwrap_or(f64::NAN);
+                if g0 > 0.0 && g1 <= 0.0 {
+                    let (start, a0, ts) = (st, a, t);
+                    let c = guard::locate(g0, g1, end, s_tol, |s| {
+                        let y = self.rk4(&start, &a0, s * h, ContactSet::Standing, inputs, ts)?;
+                        Ok((self.seat_gap(&y, ContactSet::Standing)?.unwrap_or(f64::NAN), y))
+                    })?;
+                    let p = self.sitting_point(&c.state_hi)?;
+                    if seat.is_over(&p) {
+                        let te = t + c.s_hi * h;
+                        touchdown = Some(te);
+                        contacts = ContactSet::Sitting;
+                        self.anchors.chair = p;
+                        self.prepare(&c.state_hi, contacts, te)?;
+                        let hit = State { q: c.state_hi.q, v: self.kkt.project(&c.state_hi.v) };
+                        self.prepare(&hit, contacts, te)?;
+                        let (ae, ge) = self.kkt.solve(inputs);
+                        viol.check(&wrenches(&ge, contacts), &friction);
+                        let rest = (1.0 - c.s_hi) * h;
+                        end = if rest > 0.0 { self.rk4(&hit, &ae, rest, contacts, inputs, te)? } else { hit };
+                        self.prepare(&end, contacts, t_end)?;
+                        (a_end, g_end) = self.kkt.solve(inputs);
+                    }
+                }
             }
             check_finite(&a_end, &g_end, t_end)?;
             viol.check(&wrenches(&g_end, contacts), &friction);
@@ -455,6 +519,7 @@ impl IdealPlant {
             t = t_end;
             a = a_end;
             g = g_end;
+            gap = self.seat_gap(&st, contacts)?;
         }
 
         self.state = st;
@@ -464,7 +529,7 @@ impl IdealPlant {
         self.inputs = *inputs;
         self.last = Some(evaluation(&a, &g, contacts));
         self.violations.merge(&viol);
-        Ok(StepReport { t, contacts, lift_off, violations: viol })
+        Ok(StepReport { t, contacts, lift_off, touchdown, violations: viol })
     }
 
     /// One classical RK4 step of `h` from `y0`, whose acceleration `a0` is known.
@@ -497,6 +562,19 @@ impl IdealPlant {
     ) -> Result<Vec18, PlantError> {
         self.prepare(s, contacts, t)?;
         Ok(self.kkt.solve(inputs).0)
+    }
+
+    /// The sitting point's height over the seat at `s`, while standing with a seat and the
+    /// guard on (else `None`: no touchdown to watch for).
+    fn seat_gap(&mut self, s: &State, contacts: ContactSet) -> Result<Option<f64>, PlantError> {
+        match self.seat {
+            Some(seat) if self.guard && contacts == ContactSet::Standing => Ok(Some(seat.gap(&self.sitting_point(s)?))),
+            _ => Ok(None),
+        }
+    }
+
+    fn sitting_point(&mut self, s: &State) -> Result<Vector3<f64>, PlantError> {
+        Ok(frame_placement(&self.model, &mut self.seat_data, s.q.as_slice(), self.frames.sitting_point)?.translation)
     }
 
     fn prepare(&mut self, s: &State, contacts: ContactSet, t: f64) -> Result<(), PlantError> {

@@ -60,7 +60,7 @@ mod settings;
 
 pub use contacts::{ContactEvents, Touching};
 pub use loop_adapter::RapierLoop;
-pub use settings::{RapierSettings, SEAT_BALL_RADIUS, SEAT_DEPTH, SEAT_THICKNESS, SEAT_WIDTH, SOLE_THICKNESS};
+pub use settings::{RapierSettings, SEAT_BALL_RADIUS, SOLE_THICKNESS};
 
 use exo_dynamics::{Data, FrameId, Model, Se3};
 use nalgebra::{DMatrix, Matrix3, Vector3};

@@ -17,8 +17,9 @@ use rapier3d_f64::pipeline::PhysicsWorld;
 
 use super::convert;
 use super::multibody::{slot_of, Rig};
-use super::settings::{RapierSettings, SEAT_BALL_RADIUS, SEAT_DEPTH, SEAT_THICKNESS, SEAT_WIDTH, SOLE_THICKNESS};
+use super::settings::{RapierSettings, SEAT_BALL_RADIUS, SOLE_THICKNESS};
 use crate::plants::error::BuildError;
+use crate::plants::seat::{SEAT_DEPTH, SEAT_THICKNESS, SEAT_WIDTH};
 
 /// The contact pairs the plant reads, in Gamma order: right sole, left sole, seat.
 pub(crate) const PAIRS: usize = 3;

@@ -29,7 +29,7 @@ pub struct RapierSettings {
     pub mu_chair: f64,
     /// Height of the seat's top above the ground, m (the nominal chair: 0.6).
     pub chair_height: f64,
-    /// World x of the seat's front edge, m; the seat extends [`SEAT_DEPTH`] behind it.
+    /// World x of the seat's front edge, m; the seat extends [`crate::plants::seat::SEAT_DEPTH`] behind it.
     /// Default -0.24: the chair-to-stand motion's first knot has its sitting point at
     /// x = -0.444 (0.2 m behind the edge) and its heels at x = -0.13 (0.11 m in front of it:
     /// DESIGN.md's chair is at least 0.10 m behind the heels).
@@ -65,12 +65,6 @@ pub const SOLE_THICKNESS: f64 = 0.02;
 /// torso's z axis); a torso pitched by theta lowers the contact point by r (1 - cos theta) and
 /// moves it by r sin theta (0.6 mm and 3.4 mm at 20 degrees).
 pub const SEAT_BALL_RADIUS: f64 = 0.01;
-/// Depth of the seat box (x), m.
-pub const SEAT_DEPTH: f64 = 0.5;
-/// Width of the seat box (y, centred on y = 0), m.
-pub const SEAT_WIDTH: f64 = 0.6;
-/// Thickness of the seat box (its top is at the chair height), m.
-pub const SEAT_THICKNESS: f64 = 0.05;
 
 impl Default for RapierSettings {
     fn default() -> Self {
