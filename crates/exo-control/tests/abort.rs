@@ -63,6 +63,7 @@ fn bad_abort_settings_are_refused_by_name() {
         (AbortSettings { user_force_ratio: 0.5, ..d }, "abort.user_force_ratio"),
         (AbortSettings { user_force_margin_n: f64::NAN, ..d }, "abort.user_force_margin_n"),
         (AbortSettings { return_min_s: 0.0, ..d }, "abort.return_min_s"),
+        (AbortSettings { sit_back_drop_m: -0.01, ..d }, "abort.sit_back_drop_m"),
     ];
     for (abort, field) in cases {
         let err = Controller::new(&model, &plan, &settings(abort)).expect_err(field);

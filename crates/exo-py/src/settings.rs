@@ -52,6 +52,7 @@ pub(crate) const NAMES: [&str; 41] = [
     "abort_user_force_ticks",
     "abort_fault_ticks",
     "abort_return_min_s",
+    "abort_sit_back_drop_m",
 ];
 
 /// A tick count >= 1, else ValueError naming the setting.
@@ -204,6 +205,7 @@ pub(crate) fn controller_settings(caller: &str, kwargs: Option<&Bound<'_, PyDict
             "abort_user_force_ratio" => s.abort.user_force_ratio = finite(name, &v)?,
             "abort_user_force_margin_n" => s.abort.user_force_margin_n = finite(name, &v)?,
             "abort_return_min_s" => s.abort.return_min_s = positive(name, &v)?,
+            "abort_sit_back_drop_m" => s.abort.sit_back_drop_m = finite(name, &v)?,
             "watchdog_max_age_s" => s.watchdog.max_age_s = positive(name, &v)?,
             "watchdog_max_encoder_residual_rad" => s.watchdog.max_encoder_residual_rad = positive(name, &v)?,
             "watchdog_dead_foot_ticks" => {
@@ -280,6 +282,7 @@ pub(crate) fn settings_dict<'py>(py: Python<'py>, s: &ControllerSettings) -> PyR
     d.set_item("abort_user_force_ticks", a.user_force_ticks)?;
     d.set_item("abort_fault_ticks", a.fault_ticks)?;
     d.set_item("abort_return_min_s", a.return_min_s)?;
+    d.set_item("abort_sit_back_drop_m", a.sit_back_drop_m)?;
     d.set_item(
         "reanchor",
         match s.reanchor {

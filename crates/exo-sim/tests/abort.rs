@@ -1,13 +1,14 @@
 //! The safe abort (issue 20) in the closed loop on the ideal plant: a lasting sensor fault
 //! before lift-off returns the user to the seat (`aborted_seated`), one in stand 2 holds the
-//! standing set point (`aborted_standing`), one in stand 1 descends and the plant touches down
-//! on the seat again (`aborted_seated`); the run goes on until the abort's path has ended; a
+//! standing set point (`aborted_standing`), one in stand 1 descends (straight back down near
+//! the seat, through the lift-off pose higher up) and the plant touches down on the seat again
+//! (`aborted_seated`); the run goes on until the abort's path has ended; a
 //! nominal run never aborts and is the same with the triggers off, bit for bit. exo-control's
 //! tests/abort.rs forces each trigger on the controller alone.
 
 use std::path::PathBuf;
 
-use exo_control::controller::{AbortMode, AbortReason};
+use exo_control::controller::{AbortMode, AbortReason, Phase};
 use exo_sim::closed_loop::{simulate, Run, RunSettings};
 use exo_sim::metrics::{summarize, Summary};
 use exo_sim::plants::ContactSet;
@@ -60,18 +61,31 @@ fn a_lasting_fault_in_stand_2_holds_the_standing_set_point() {
     assert!(!s.success, "an aborted run is not a success");
 }
 
-#[test]
-fn a_lasting_fault_in_stand_1_descends_back_onto_the_seat() {
-    let (run, s) = dropout(1.8, 0.2, None);
-    let a = run.samples.iter().find_map(|x| x.abort).expect("aborted");
+/// A fault at `at` in stand 1: the descent, the plant touching down on the seat again and the
+/// person resting there as seated at the start; the stage the first aborted tick ran.
+fn descends_back_onto_the_seat(at: f64) -> Phase {
+    let (run, s) = dropout(at, 0.2, None);
+    let (k, a) = run.samples.iter().enumerate().find_map(|(k, x)| x.abort.map(|a| (k, a))).expect("aborted");
     assert_eq!((a.reason, a.mode), (AbortReason::SensorFault, AbortMode::Descent), "{a:?}");
     assert!(run.lift_off.is_some_and(|t| t < a.t), "after lift-off: {:?} {a:?}", run.lift_off);
-    // The plant touched down on the seat and the person rests there, as seated at the start.
     let last = run.samples.last().expect("samples");
     assert_eq!(last.contacts, ContactSet::Sitting);
     let first = run.samples.first().expect("samples").com;
     assert!((last.com[2] - first[2]).abs() < 0.02, "seated again: CoM z {:.3} from {:.3}", last.com[2], first[2]);
     assert_eq!(s.outcome, "aborted_seated", "{:?}", s.failures);
+    run.samples[k].phase
+}
+
+#[test]
+fn a_lasting_fault_in_stand_1_near_the_seat_sits_straight_back_down() {
+    // Aborted at 1.85 s, the sitting point 1.7 cm above the seat: the sitting stage at once.
+    assert_eq!(descends_back_onto_the_seat(1.8), Phase::Sitting);
+}
+
+#[test]
+fn a_lasting_fault_in_stand_1_higher_up_runs_the_way_up_back_first() {
+    // Aborted at 2.35 s, the sitting point 12 cm above the seat: stand 1's curve back first.
+    assert_eq!(descends_back_onto_the_seat(2.3), Phase::Stand1);
 }
 
 #[test]

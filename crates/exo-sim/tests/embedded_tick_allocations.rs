@@ -7,8 +7,9 @@
 //!   fail) and the hold fallback (all three fail), as exo-control's tests/controller.rs forces
 //!   them; and a refused sensor frame (the safe command);
 //! - over the safe abort's paths (exo-control's `controller::abort`): the return to the seat,
-//!   the standing set point and the descent with both its legs, each begun on a refused frame
-//!   in the nominal loop's recorded frames, and the dead force sensor worked around while aborted.
+//!   the standing set point and the descent (near the seat, and with both its legs), each
+//!   begun on a refused frame in the nominal loop's recorded frames, and the dead force sensor
+//!   worked around while aborted.
 
 #[allow(dead_code)]
 #[path = "../../exo-control/tests/common/mod.rs"]
@@ -165,7 +166,15 @@ fn the_standing_set_point_abort_allocates_nothing() {
 
 #[test]
 fn the_descent_allocates_nothing_on_both_legs() {
-    // Stand 1's first ticks: the ZMP still behind the feet, the set point out of reach.
-    let (mode, phases) = aborted_replay(Phase::Stand1, 20, false);
+    // Stand 1 0.85 s in: the ZMP still behind the feet, the set point out of reach, the seat
+    // 12 cm below; the way up back to lift-off, then the sitting curve.
+    let (mode, phases) = aborted_replay(Phase::Stand1, 850, false);
     assert_eq!((mode, phases), (AbortMode::Descent, vec![Phase::Stand1, Phase::Sitting]));
+}
+
+#[test]
+fn the_descent_near_the_seat_allocates_nothing() {
+    // Stand 1's first ticks: the seat a few mm below, the sitting curve at once.
+    let (mode, phases) = aborted_replay(Phase::Stand1, 20, false);
+    assert_eq!((mode, phases), (AbortMode::Descent, vec![Phase::Sitting]));
 }

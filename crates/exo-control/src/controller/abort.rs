@@ -20,7 +20,9 @@
 //! controlled descent ([`AbortMode::Descent`]): the standing stage's curve run back to its start
 //! (the lift-off pose) on the feet (the chair-to-stand's stand 2 back on its stand 1, whose
 //! polygon takes in the chair's footprint), then the sitting curve run back onto the seat on the
-//! feet and the chair. Once aborted a run never resumes standing.
+//! feet and the chair; with the person still near the seat (the `sitting_point` at most
+//! [`AbortSettings::sit_back_drop_m`] above it) the sitting curve at once. Once aborted a run
+//! never resumes standing.
 //!
 //! This module holds the settings, the names and the trigger counters; the supervisor acts.
 
@@ -61,6 +63,15 @@ pub struct AbortSettings {
     /// unloaded the chair on the first tick, the plant lifted off and fell (measured,
     /// `--foot-fault right:dropout@0.5+0.2`).
     pub return_min_s: f64,
+    /// A descent whose `sitting_point` is at most this high above the seat (where it was at the
+    /// motion's seated start) sits straight back down; a higher one first runs the standing
+    /// curve back to the lift-off pose. Default 0.05 m, measured on the nominal chair-to-stand
+    /// with `--foot-fault right:dropout@T+0.2`: aborted at 2.05 s with the point 5.3 cm up and
+    /// rising, it sat straight back down with the torso's pitch acceleration at the comfort
+    /// band's edge (-495 deg/s^2), at 2.35 s (12 cm) it fell; the way back through the lift-off
+    /// pose is what fails in the campaign, a stand 1 that aborts being one whose CoM could not
+    /// reach the feet.
+    pub sit_back_drop_m: f64,
 }
 
 impl Default for AbortSettings {
@@ -74,6 +85,7 @@ impl Default for AbortSettings {
             user_force_ticks: 200,
             fault_ticks: 50,
             return_min_s: 1.5,
+            sit_back_drop_m: 0.05,
         }
     }
 }
@@ -99,6 +111,9 @@ impl AbortSettings {
         }
         if !ok(self.user_force_margin_n, 0.0) {
             return Err(ControlError::BadSetting { field: "abort.user_force_margin_n" });
+        }
+        if !ok(self.sit_back_drop_m, 0.0) {
+            return Err(ControlError::BadSetting { field: "abort.sit_back_drop_m" });
         }
         if !(self.return_min_s.is_finite() && self.return_min_s > 0.0) {
             return Err(ControlError::BadSetting { field: "abort.return_min_s" });

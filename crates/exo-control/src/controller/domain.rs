@@ -74,7 +74,7 @@ use crate::outputs::{OutputSet, OutputTerms, MAX_OUTPUTS};
 use crate::plan::{DomainPlan, Plan, PlanKnot, SupportPolygons, ZmpPolygon};
 use crate::qp::{QpBackend, QpError, QpPattern, QpSolver, QpStatus};
 use assembly::{Assembly, Setup};
-use exo_dynamics::Model;
+use exo_dynamics::{frame_placement, FrameId, Model};
 use reference::Reference;
 use solvers::Solvers;
 pub(crate) use workspace::Workspace;
@@ -593,6 +593,14 @@ impl DomainController {
     /// Number of outputs ny.
     pub fn ny(&self) -> usize {
         self.stage.asm.ny
+    }
+
+    /// The world height of frame `id` at `q` (18), m, on the workspace's model (its data as
+    /// scratch: a tick recomputes what it needs). Allocation-free.
+    pub fn frame_height(&mut self, q: &[f64], id: FrameId) -> Result<f64, ControlError> {
+        check_finite("q", q, NV)?;
+        let Workspace { model, elim, .. } = &mut *self.ws;
+        Ok(frame_placement(model, elim.data_mut(), q, id)?.translation.z)
     }
 
     /// The SP set point (eq. 35's six values in the target posture); `None` for SU.

@@ -47,7 +47,7 @@ pub const NC_MAX: usize = 15;
 /// Frame names the controller looks up in the model.
 const R_SOLE: &str = "r_sole";
 const L_SOLE: &str = "l_sole";
-const SITTING_POINT: &str = "sitting_point";
+pub(crate) const SITTING_POINT: &str = "sitting_point";
 const TORSO_TOP: &str = "torso_top";
 
 /// One contact of the domain: what it is, its frame and its first row in Gamma.

@@ -54,14 +54,14 @@
 use alloc::boxed::Box;
 use alloc::vec::Vec;
 
-use exo_dynamics::Model;
+use exo_dynamics::{FrameId, Model};
 use nalgebra::SVector;
 
 use super::abort::{Abort, AbortMode, AbortMonitor, AbortReason, AbortSettings, TickSigns};
 use super::contact_rows::HalfPlanes;
 use super::disturbance::{DisturbanceObserver, DisturbanceSettings, ForceReadings};
 use super::domain::{DomainCommand, DomainController, DomainSettings, DomainStage, Fallback, SpSettings, Workspace};
-use super::elimination::{NC_MAX, NQP, NU, NV};
+use super::elimination::{NC_MAX, NQP, NU, NV, SITTING_POINT};
 use super::error::ControlError;
 #[cfg(feature = "std")]
 use super::literature_fit::fit_outputs;
@@ -255,6 +255,10 @@ pub struct Controller {
     started: bool,
     weight: f64,
     feet: HalfPlanes,
+    /// The `sitting_point` frame and its height at the motion's seated start (the seat), m: a
+    /// descent from near the seat sits straight back down (module docs).
+    sitting_point: FrameId,
+    seat_height: f64,
     joint_limits: [(f64, f64); NU],
     torque_max: [f64; NU],
     watchdog: Watchdog,
@@ -382,9 +386,12 @@ impl Controller {
         plan: &Plan,
         settings: &ControllerSettings,
     ) -> Result<Box<Controller>, ControlError> {
-        let Parts { stages, live, sp } = parts;
+        let Parts { stages, mut live, sp } = parts;
         let ds = &settings.domain;
         let feet = HalfPlanes::from_polygon(plan.support_polygons.zmp(ZmpPolygon::SpFeetOpt))?;
+        let sitting_point = model.frame_id(SITTING_POINT).ok_or(ControlError::MissingFrame { name: SITTING_POINT })?;
+        let seat = plan.domains.first().and_then(|d| d.knots.first()).ok_or(ControlError::NoKnots)?;
+        let seat_height = live.frame_height(&seat.q, sitting_point)?;
         let mut joint_limits = [(0.0, 0.0); NU];
         for (j, l) in joint_limits.iter_mut().enumerate() {
             let lim = model.limits(6 + j).ok_or(ControlError::ModelDof { got: model.nv() })?;
@@ -420,6 +427,8 @@ impl Controller {
             started: false,
             weight,
             feet,
+            sitting_point,
+            seat_height,
             joint_limits,
             torque_max: ds.torque_max_nm,
             watchdog: Watchdog::new(settings.watchdog),
@@ -494,7 +503,12 @@ impl Controller {
             }
             Phase::Stand1 | Phase::Stand2 => {
                 self.back_to_both_polygon()?;
-                let path_end = self.live.reverse(t, q, qdot, self.settings.reanchor, back)?;
+                let drop = self.live.frame_height(q, self.sitting_point)? - self.seat_height;
+                let path_end = if drop <= self.settings.abort.sit_back_drop_m {
+                    self.sit_down(t, q, qdot)?
+                } else {
+                    self.live.reverse(t, q, qdot, self.settings.reanchor, back)?
+                };
                 Abort { reason, mode: AbortMode::Descent, t, path_end }
             }
         };
@@ -528,14 +542,26 @@ impl Controller {
     }
 
     /// The descent's second leg: once the standing stage's way back has ended, the sitting
-    /// stage (parked) runs its curve back from its end onto the seat, re-anchored on (q, qdot).
-    /// Nothing otherwise; on an error the descent stays on its first leg.
+    /// stage runs its curve back onto the seat ([`Controller::sit_down`]). Nothing otherwise;
+    /// on an error the descent stays on its first leg.
     fn sit_back(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
         let Some(mut abort) = self.abort.filter(|a| a.mode == AbortMode::Descent) else { return Ok(()) };
         if self.stage == 0 || self.live.phase(t).is_none_or(|p| p + PHASE_TOLERANCE < 1.0) {
             return Ok(());
         }
-        let Some(mut part) = self.stages.first_mut().and_then(|s| s.part.take()) else { return Ok(()) };
+        abort.path_end = self.sit_down(t, q, qdot)?;
+        self.abort = Some(abort);
+        Ok(())
+    }
+
+    /// The sitting stage (parked) takes over at `t` and runs its curve back from its end onto
+    /// the seat, re-anchored on (q, qdot). Returns when that ends, s; nothing changes on an
+    /// error (or when there is no parked sitting stage: `t`).
+    fn sit_down(&mut self, t: f64, q: &[f64], qdot: &[f64]) -> Result<f64, ControlError> {
+        if self.stage == 0 {
+            return Ok(t);
+        }
+        let Some(mut part) = self.stages.first_mut().and_then(|s| s.part.take()) else { return Ok(t) };
         let (u, zeta) = (self.command.u, self.command.zeta);
         let back = self.settings.abort.return_min_s;
         let path_end = match self.live.reverse_parked(&mut part, t, q, qdot, self.settings.reanchor, back) {
@@ -553,9 +579,7 @@ impl Controller {
         }
         self.stage = 0;
         self.live.set_last_command(&u, &zeta);
-        abort.path_end = path_end;
-        self.abort = Some(abort);
-        switched
+        switched.map(|()| path_end)
     }
 
     /// Whether the controller has aborted or will at its next readable tick.
