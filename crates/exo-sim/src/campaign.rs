@@ -38,7 +38,7 @@ pub use case::{run_seed, Case, DrawError};
 pub use case_run::{error_row, run_case, run_cases};
 pub use config::{Config, ConfigError, Dist, Draw, Key, Value, DEFAULT_CONFIG};
 pub use files::{campaign, campaign_on, load_config, CampaignFilesError};
-pub use journal::{Header, Journal, JournalError, Row, JOURNAL_VERSION};
+pub use journal::{Header, Journal, JournalError, Row, BUILD_ID, JOURNAL_VERSION};
 pub use runner::{outcome_counts, run, Campaign, CampaignError, CampaignOptions, JOURNAL_FILE};
 pub use runs_table::RUNS_TABLE_FILE;
 pub use summary::CampaignSummary;

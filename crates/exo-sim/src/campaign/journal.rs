@@ -21,10 +21,18 @@ pub struct Header {
     pub seed: u64,
     /// SHA-256 of the config's text (hex).
     pub config_sha256: String,
+    /// The build that ran it ([`BUILD_ID`]): the rows of another build are another version's
+    /// results, not to be mixed with this one's. Empty in a version 1 journal.
+    #[serde(default)]
+    pub build: String,
 }
 
-/// The journal's format version.
-pub const JOURNAL_VERSION: u32 = 1;
+/// The journal's format version (2: the header names the build).
+pub const JOURNAL_VERSION: u32 = 2;
+
+/// This build's identity: exo-sim's version and a hash of the sources it is built from and the
+/// data it reads (the model parameters, the motions; `build.rs`).
+pub const BUILD_ID: &str = env!("EXO_SIM_BUILD_ID");
 
 /// One finished run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -61,11 +69,12 @@ pub enum JournalError {
         /// The parser's message.
         message: String,
     },
-    /// The journal is another campaign's.
+    /// The journal is another campaign's, or another build's.
     #[error(
-        "campaign journal {}: it holds the campaign of seed {} and config {}, not seed {} and config {}: \
-         use another --out, or remove it to start over",
-        path.display(), found.seed, found.config_sha256, wanted.seed, wanted.config_sha256
+        "campaign journal {}: it holds the campaign of seed {}, config {} and build {} (journal version {}), \
+         not seed {}, config {} and build {}: use another --out, or remove it to start over",
+        path.display(), found.seed, found.config_sha256, found.build, found.journal,
+        wanted.seed, wanted.config_sha256, wanted.build
     )]
     Mismatch {
         /// The file.

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use sha2::{Digest, Sha256};
 
-use super::{error_row, Backend, Config, Header, Journal, JournalError, Row, JOURNAL_VERSION};
+use super::{error_row, Backend, Config, Header, Journal, JournalError, Row, BUILD_ID, JOURNAL_VERSION};
 use crate::outcome::Outcome;
 
 /// What a campaign runs.
@@ -84,6 +84,7 @@ pub fn run(
         journal: JOURNAL_VERSION,
         seed: options.seed,
         config_sha256: Sha256::digest(options.config_text.as_bytes()).iter().map(|b| format!("{b:02x}")).collect(),
+        build: BUILD_ID.to_string(),
     };
     let (journal, done) = Journal::open(&out.join(JOURNAL_FILE), &header)?;
     let finished: BTreeSet<u64> = done.iter().map(|r| r.case.index).collect();

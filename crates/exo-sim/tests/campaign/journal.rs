@@ -1,11 +1,11 @@
 //! The campaign's journal (`exo_sim::campaign::journal`): rows survive a reopen, a torn last
-//! line is dropped and cut off, another campaign's journal is refused, a damaged whole line is
-//! named.
+//! line is dropped and cut off, another campaign's (or another build's) journal is refused, a
+//! damaged whole line is named.
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use exo_sim::campaign::{Case, Header, Journal, JournalError, Row, JOURNAL_VERSION};
+use exo_sim::campaign::{Case, Header, Journal, JournalError, Row, BUILD_ID, JOURNAL_VERSION};
 
 fn temp(tag: &str) -> PathBuf {
     let nanos = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos());
@@ -15,7 +15,7 @@ fn temp(tag: &str) -> PathBuf {
 }
 
 fn header(seed: u64) -> Header {
-    Header { journal: JOURNAL_VERSION, seed, config_sha256: "ab".repeat(32) }
+    Header { journal: JOURNAL_VERSION, seed, config_sha256: "ab".repeat(32), build: BUILD_ID.into() }
 }
 
 fn row(i: u64) -> Row {
@@ -46,6 +46,22 @@ fn rows_survive_and_a_torn_line_is_dropped() {
     let (_, rows) = Journal::open(&path, &header(7)).expect("again");
     assert_eq!(rows.len(), 4);
     assert_eq!(rows[3], row(3));
+}
+
+#[test]
+fn another_builds_journal_is_refused() {
+    let path = temp("build");
+    let other = Header { build: "0.1.0-0000000000000000".into(), ..header(7) };
+    drop(Journal::open(&path, &other).expect("new"));
+    let e = Journal::open(&path, &header(7)).expect_err("other build");
+    assert!(matches!(e, JournalError::Mismatch { .. }), "{e}");
+    assert!(e.to_string().contains("build 0.1.0-0000000000000000") && e.to_string().contains(BUILD_ID), "{e}");
+    // A version 1 journal (no build in its header) is another build's too.
+    let v1 = temp("v1");
+    let line = format!("{{\"journal\":1,\"seed\":7,\"config_sha256\":\"{}\"}}\n", "ab".repeat(32));
+    std::fs::write(&v1, line).expect("write");
+    let e = Journal::open(&v1, &header(7)).expect_err("version 1");
+    assert!(matches!(e, JournalError::Mismatch { .. }) && e.to_string().contains("journal version 1"), "{e}");
 }
 
 #[test]
