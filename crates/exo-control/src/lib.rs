@@ -96,6 +96,7 @@ pub mod qp;
 
 pub mod controller;
 pub mod sensing;
+mod sqrt;
 
 // The motion library: its index (JSON) and the blend of neighbouring cells' motions.
 #[cfg(feature = "std")]

@@ -205,7 +205,7 @@ impl AbortMonitor {
             return (s.enabled && self.faults >= s.fault_ticks).then_some(AbortReason::SensorFault);
         }
         count(&mut self.fallbacks, signs.fell_back);
-        let norm = |v: &[f64; 3]| libm::sqrt(v.iter().map(|x| x * x).sum::<f64>());
+        let norm = |v: &[f64; 3]| crate::sqrt::sqrt(v.iter().map(|x| x * x).sum::<f64>());
         let far = norm(&signs.zeta) > s.user_force_ratio * norm(&signs.zeta_plan) + s.user_force_margin_n;
         count(&mut self.forces, far);
         if !s.enabled {

@@ -24,32 +24,51 @@ impl<const N: usize> LowerFactor<N> {
 
     /// Factors `a` (its lower triangle is read; right-looking, column by column). False, and the
     /// factor unusable, when a pivot is not positive (not positive definite, or not finite).
+    /// Only the lower triangles of L and (as L^T) of `lt`'s upper one are written: nothing reads
+    /// the others. The first step reads `a` in place (no copy of it first), and each column of L
+    /// goes into L^T once final.
     pub fn factor(&mut self, a: &SMatrix<f64, N, N>) -> bool {
-        self.l.copy_from(a);
-        let l = self.l.as_mut_slice();
+        let a = a.as_slice();
+        let (l, lt) = (self.l.as_mut_slice(), self.lt.as_mut_slice());
+        l[..N].copy_from_slice(&a[..N]);
         for k in 0..N {
             let pivot = l[k * N + k];
             if !(pivot > 0.0 && pivot.is_finite()) {
                 return false;
             }
-            let d = libm::sqrt(pivot);
+            let d = crate::sqrt::sqrt(pivot);
             l[k * N + k] = d;
             for v in &mut l[k * N + k + 1..(k + 1) * N] {
                 *v /= d;
             }
+            for i in k..N {
+                lt[i * N + k] = l[k * N + i];
+            }
             for j in k + 1..N {
                 let ljk = l[k * N + j];
+                let (head, tail) = l.split_at_mut(j * N);
+                let col_k = &head[k * N + j..(k + 1) * N];
+                let col_j = &mut tail[j..N];
+                if k == 0 {
+                    // Column j's first update reads `a` (the same arithmetic as on a copy).
+                    let a_j = &a[j * N + j..(j + 1) * N];
+                    if ljk == 0.0 {
+                        col_j.copy_from_slice(a_j);
+                    } else {
+                        for ((x, &aij), &lik) in col_j.iter_mut().zip(a_j).zip(col_k) {
+                            *x = aij - lik * ljk;
+                        }
+                    }
+                    continue;
+                }
                 if ljk == 0.0 {
                     continue;
                 }
-                let (head, tail) = l.split_at_mut(j * N);
-                let col_k = &head[k * N + j..(k + 1) * N];
-                for (x, &lik) in tail[j..N].iter_mut().zip(col_k) {
+                for (x, &lik) in col_j.iter_mut().zip(col_k) {
                     *x -= lik * ljk;
                 }
             }
         }
-        self.l.transpose_to(&mut self.lt);
         true
     }
 

@@ -77,7 +77,7 @@ impl HalfPlanes {
                 return Err(ControlError::Polygon { problem: "not strictly convex and counter-clockwise" });
             }
             // libm's square root is correctly rounded, as std's: the same bits on every build.
-            let len = libm::sqrt(e[0] * e[0] + e[1] * e[1]);
+            let len = crate::sqrt::sqrt(e[0] * e[0] + e[1] * e[1]);
             // Inside is on the left of each edge: outward normal (e_y, -e_x) / |e|.
             let a = [e[1] / len, -e[0] / len];
             hp.a[i] = a;

@@ -9,11 +9,14 @@
 //! so (`None`) and the caller sums in full ([`full_dot`]). Rust fuses no multiply-add, so the
 //! products round as nalgebra's do.
 
+use core::mem::MaybeUninit;
+
 /// Up to `N` terms `(k, a_k)` of a sparse row, the zero ones left out, in k order.
 #[derive(Clone, Copy)]
 pub(crate) struct Terms<const N: usize> {
     k: [u8; N],
-    a: [f64; N],
+    /// The first `n` written; the rest never read (not cleared first: a tick makes ~60).
+    a: [MaybeUninit<f64>; N],
     n: usize,
 }
 
@@ -21,21 +24,29 @@ impl<const N: usize> Terms<N> {
     /// The nonzero entries of `row` (at most `N` entries read).
     #[inline]
     pub(crate) fn of(row: impl Iterator<Item = f64>) -> Self {
-        let mut t = Terms { k: [0; N], a: [0.0; N], n: 0 };
+        let mut t = Terms { k: [0; N], a: [const { MaybeUninit::uninit() }; N], n: 0 };
         for (k, a) in row.take(N).enumerate() {
             if a != 0.0 {
                 // k < N <= 255 for every caller (rows of at most 18 entries).
-                (t.k[t.n], t.a[t.n]) = (k as u8, a);
+                (t.k[t.n], t.a[t.n]) = (k as u8, MaybeUninit::new(a));
                 t.n += 1;
             }
         }
         t
     }
 
+    /// The kept terms' values.
+    #[inline]
+    fn values(&self) -> &[f64] {
+        let a = &self.a[..self.n];
+        // SAFETY: `of` wrote the first `n` entries, and `MaybeUninit<f64>` has f64's layout.
+        unsafe { core::slice::from_raw_parts(a.as_ptr().cast::<f64>(), a.len()) }
+    }
+
     /// `sum_k a_k col[k]` over the kept terms in k order; `None` when it is zero (module docs).
     #[inline]
     pub(crate) fn dot(&self, col: &[f64]) -> Option<f64> {
-        let mut terms = self.k[..self.n].iter().zip(&self.a[..self.n]);
+        let mut terms = self.k[..self.n].iter().zip(self.values());
         let (&k, &a) = terms.next()?;
         let mut s = a * col[usize::from(k)];
         for (&k, &a) in terms {
@@ -47,7 +58,7 @@ impl<const N: usize> Terms<N> {
     /// [`Terms::dot`] with two columns at once (sharing the loads of the terms).
     #[inline]
     pub(crate) fn dot2(&self, c0: &[f64], c1: &[f64]) -> (Option<f64>, Option<f64>) {
-        let mut terms = self.k[..self.n].iter().zip(&self.a[..self.n]);
+        let mut terms = self.k[..self.n].iter().zip(self.values());
         let Some((&k, &a)) = terms.next() else { return (None, None) };
         let k = usize::from(k);
         let (mut s0, mut s1) = (a * c0[k], a * c1[k]);

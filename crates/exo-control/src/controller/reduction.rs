@@ -47,6 +47,9 @@ pub(crate) struct Reduction {
     entries: Vec<(u16, u8)>,
     /// Per reduced A_in value, its column of z: the reduced pattern is row by row these.
     z: Vec<u8>,
+    /// The full A_in's first rows that the pattern lists in full, row by row (its dense rows):
+    /// their values are already A_in's rows, read in place rather than scattered.
+    dense_prefix: usize,
     m: SMatrix<f64, MAX_OUTPUTS, NQP>,
     c: SVector<f64, MAX_OUTPUTS>,
 }
@@ -129,6 +132,11 @@ impl Reduction {
                 row_len.push(u8::try_from(cols.len()).ok()?);
             }
         }
+        let listed = |r: usize| (0..NQP).all(|c| full.a_in.get(r * NQP + c) == Some(&(r, c)));
+        let mut dense_prefix = (0..m_in).take_while(|&r| listed(r)).count();
+        if full.a_in[dense_prefix * NQP..].iter().any(|&(r, _)| r < dense_prefix) {
+            dense_prefix = 0;
+        }
         let entry = |&(r, c): &(usize, usize)| Some((u16::try_from(r).ok()?, u8::try_from(c).ok()?));
         let entries = full.a_in.iter().map(entry).collect::<Option<Vec<_>>>()?;
         Some(Reduction {
@@ -140,6 +148,7 @@ impl Reduction {
             row_len,
             entries,
             z,
+            dense_prefix,
             m: SMatrix::zeros(),
             c: SVector::zeros(),
         })
@@ -156,6 +165,7 @@ impl Reduction {
             row_len: Vec::new(),
             entries: Vec::new(),
             z: Vec::new(),
+            dense_prefix: 0,
             m: SMatrix::zeros(),
             c: SVector::zeros(),
         }
@@ -246,13 +256,29 @@ impl Reduction {
     /// scratch for the full A_in, dense row-major (at least m_in x 15), zero off the pattern.
     pub(crate) fn rows(&self, a_in: &[f64], b_in: &[f64], a_full: &mut [f64], a_z: &mut [f64], b_z: &mut [f64]) {
         let (ny, nf) = (self.ny, self.nf);
-        for (&(r, c), &v) in self.entries.iter().zip(a_in) {
+        let listed = self.dense_prefix * NQP;
+        for (&(r, c), &v) in self.entries.iter().zip(a_in).skip(listed) {
             a_full[usize::from(r) * NQP + usize::from(c)] = v;
         }
+        let a_full = &*a_full;
+        let full_row = |r: usize| {
+            if r < self.dense_prefix {
+                &a_in[r * NQP..(r + 1) * NQP]
+            } else {
+                &a_full[r * NQP..(r + 1) * NQP]
+            }
+        };
         let mut k = 0;
+        // The reduced row before, when dense: its position in `a_z`.
+        let mut before: Option<usize> = None;
         for (r, (&dense, &len)) in self.row_dense.iter().zip(&self.row_len).enumerate() {
-            let row = &a_full[r * NQP..(r + 1) * NQP];
+            let row = full_row(r);
             if dense {
+                // The negation of the row before (entry by entry, zeros as zeros: a quantity's two
+                // bounds) reduces to that row's negation wherever that is not zero, exactly:
+                // each term's negation rounds as the term (module docs of `embedded_qp::ldp`).
+                let mirrors = before.filter(|_| r > 0 && negates(row, full_row(r - 1)));
+                before = Some(k);
                 // The row's basic entries gathered once, its zero ones skipped: a nonzero result
                 // is the full sum's bit for bit, a zero one is summed in full (`exact_sum`).
                 let mut basic = [(0.0, 0); MAX_OUTPUTS];
@@ -276,8 +302,17 @@ impl Reduction {
                     b -= a * self.c[e];
                 }
                 b_z[r] = if b != 0.0 { b } else { full(b_in[r], &|e| self.c[e]) };
-                // Two columns of z at a time, sharing the loads of the row's basic entries.
                 let m_col = |j: usize| &self.m.as_slice()[j * MAX_OUTPUTS..(j + 1) * MAX_OUTPUTS];
+                if let Some(kb) = mirrors {
+                    // Where the row before's is zero, this row's own (zero) sum, in full.
+                    let (head, tail) = a_z.split_at_mut(k);
+                    for (j, (out, &v)) in tail[..nf].iter_mut().zip(&head[kb..kb + nf]).enumerate() {
+                        *out = if v != 0.0 { -v } else { full(row[self.free[j]], &|e| m_col(j)[e]) };
+                    }
+                    k += nf;
+                    continue;
+                }
+                // Two columns of z at a time, sharing the loads of the row's basic entries.
                 let out = &mut a_z[k..k + nf];
                 let mut j = 0;
                 while j + 1 < nf {
@@ -301,6 +336,7 @@ impl Reduction {
                 }
                 k += nf;
             } else {
+                before = None;
                 b_z[r] = b_in[r];
                 for _ in 0..len {
                     a_z[k] = row[self.free[usize::from(self.z[k])]];
@@ -323,4 +359,9 @@ impl Reduction {
             x[col] = v;
         }
     }
+}
+
+/// True when `x` is `-y` entry by entry (zeros of either sign match zeros).
+fn negates(x: &[f64], y: &[f64]) -> bool {
+    x.iter().zip(y).all(|(&x, &y)| x == -y)
 }

@@ -162,7 +162,7 @@ impl EmbeddedQp {
     /// anything is written, so on error the previous data stay. The warm start is kept.
     pub fn update(&mut self, data: &EmbeddedQpData<'_>) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
-        self.load(data, (m_eq * n, m_in * n), |a| {
+        self.load(data, (m_eq * n, m_in * n), false, |a| {
             let rows = data.a_eq.chunks_exact(n).chain(data.a_in.chunks_exact(n));
             for (dst, src) in a.iter_mut().zip(rows) {
                 dst[..n].copy_from_slice(src);
@@ -181,8 +181,21 @@ impl EmbeddedQp {
         at_eq: &[u16],
         at_in: &[u16],
     ) -> Result<(), EmbeddedQpError> {
+        self.update_sparse_checked(data, at_eq, at_in, false)
+    }
+
+    /// [`EmbeddedQp::update_sparse`] for a caller that has checked every value finite
+    /// (`finite`: the QP layer's own check comes first), so that the values are not checked
+    /// twice a tick. The lengths are checked either way.
+    pub(crate) fn update_sparse_checked(
+        &mut self,
+        data: &EmbeddedQpData<'_>,
+        at_eq: &[u16],
+        at_in: &[u16],
+        finite: bool,
+    ) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
-        self.load(data, (at_eq.len(), at_in.len()), |a| {
+        self.load(data, (at_eq.len(), at_in.len()), finite, |a| {
             let at = |k: u16| (usize::from(k) / n, usize::from(k) % n);
             for (&k, &v) in at_eq.iter().zip(data.a_eq) {
                 let (r, c) = at(k);
@@ -199,15 +212,18 @@ impl EmbeddedQp {
         })
     }
 
-    /// An update: every slice checked (A_eq's and A_in's `a_len` long), P factored, then A's
-    /// rows written by `rows` and everything transformed.
+    /// An update: every slice checked (A_eq's and A_in's `a_len` long; finite unless `finite`
+    /// says the caller checked), P factored, then A's rows written by `rows` and everything
+    /// transformed.
     fn load(
         &mut self,
         data: &EmbeddedQpData<'_>,
         a_len: (usize, usize),
+        finite: bool,
         rows: impl FnOnce(&mut [[f64; MAX_VARS]; MAX_ROWS]),
     ) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
+        let check = |arg, values: &[f64], expected| check(arg, values, expected, !finite);
         check("p", data.p, n * (n + 1) / 2)?;
         check("q", data.q, n)?;
         check("a_eq", data.a_eq, a_len.0)?;
@@ -339,10 +355,18 @@ impl EmbeddedQp {
         if !x.iter().all(|v| v.is_finite()) {
             return false;
         }
+        // A mirror row's products are its partner's negated (`Ldp::is_mirror`; a zero's sign
+        // changes no comparison below), its largest term the same.
+        let (mut ax, mut largest) = (0.0, 0.0f64);
         (0..self.m_eq + self.m_in).all(|i| {
-            let row = &self.a[i][..n];
-            let ax = dot(row, x);
-            let size = row.iter().zip(x).fold(self.b[i].abs().max(1.0), |a, (r, v)| a.max((r * v).abs()));
+            if self.ldp.is_mirror(i) {
+                ax = -ax;
+            } else {
+                let row = &self.a[i][..n];
+                ax = dot(row, x);
+                largest = row.iter().zip(x).fold(0.0f64, |a, (r, v)| a.max((r * v).abs()));
+            }
+            let size = self.b[i].abs().max(1.0).max(largest);
             let r = ax - self.b[i];
             let tol = self.settings.tol_check * size;
             if i < self.m_eq {
@@ -374,10 +398,13 @@ fn check_capacity(n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpEr
     Ok(())
 }
 
-/// Length and finiteness of one value slice.
-fn check(arg: &'static str, values: &[f64], expected: usize) -> Result<(), EmbeddedQpError> {
+/// Length and (with `finite`) finiteness of one value slice.
+fn check(arg: &'static str, values: &[f64], expected: usize, finite: bool) -> Result<(), EmbeddedQpError> {
     if values.len() != expected {
         return Err(EmbeddedQpError::SizeMismatch { arg, expected, got: values.len() });
+    }
+    if !finite {
+        return Ok(());
     }
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(EmbeddedQpError::NonFinite { arg, index }),

@@ -274,7 +274,8 @@ impl Dense {
         };
         // A P the factorisation refuses is the solve's failure, not the update's: the
         // controller's fallbacks take it as they take an unsolved QP.
-        match self.qp.update_sparse(&dense_p, &self.at_a_eq, &self.at_a_in) {
+        // Every value was checked finite above (and P's positions off the pattern are zeros).
+        match self.qp.update_sparse_checked(&dense_p, &self.at_a_eq, &self.at_a_in, true) {
             Ok(()) => {
                 self.singular = false;
                 Ok(())

@@ -140,14 +140,22 @@ impl EmbeddedQp {
                     u[c] -= lam[j] * row[c];
                 }
             }
-            let unorm = libm::sqrt(dot(&u[..n], &u[..n]));
+            let unorm = crate::sqrt::sqrt(dot(&u[..n], &u[..n]));
             let mut worst: Option<(usize, f64)> = None;
+            // A mirror's product is its partner's negated (`Ldp::is_mirror`; a zero's sign
+            // changes no comparison below).
+            let mut last: Option<(usize, f64)> = None;
             for i in m_eq..m {
                 if self.ldp.is_zero_row(i) || self.ws.contains(i) {
                     continue;
                 }
                 let d = self.ldp.d[i];
-                let mu = dot(&self.ldp.rows[i][..n], &u[..n]) - d;
+                let mu_d = match last {
+                    Some((r, p)) if r + 1 == i && self.ldp.is_mirror(i) => -p,
+                    _ => dot(&self.ldp.rows[i][..n], &u[..n]),
+                };
+                last = Some((i, mu_d));
+                let mu = mu_d - d;
                 if mu > s.tol_primal * unorm.max(d.abs()).max(1.0) && worst.is_none_or(|(_, w)| mu > w) {
                     worst = Some((i, mu));
                 }
