@@ -188,9 +188,12 @@ impl Reduction {
         out.p.extend((0..nf).flat_map(|r| (r..nf).map(move |c| (r, c))));
         out.a_eq.clear();
         out.a_in.clear();
-        let mut z = self.z.iter();
+        let mut at = 0;
         for (r, &len) in self.row_len.iter().enumerate() {
-            out.a_in.extend(z.by_ref().take(usize::from(len)).map(|&k| (r, usize::from(k))));
+            // A slice's iterator: the extend reserves once a row (a stage switch rebuilds this).
+            let z = self.z.get(at..at + usize::from(len)).unwrap_or(&[]);
+            out.a_in.extend(z.iter().map(|&k| (r, usize::from(k))));
+            at += usize::from(len);
         }
     }
 

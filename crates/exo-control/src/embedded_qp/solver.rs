@@ -150,7 +150,8 @@ impl EmbeddedQp {
         self.q = [0.0; MAX_VARS];
         self.b = [0.0; MAX_ROWS];
         self.ldp.reset(n, m_eq + m_in);
-        self.ws = WorkingSet::new();
+        // Empty, as new: its factor's entries are written by each join before they are read.
+        self.ws.clear();
         self.n_warm = 0;
         self.x = [0.0; MAX_VARS];
         self.y = [0.0; MAX_ROWS];
@@ -181,21 +182,8 @@ impl EmbeddedQp {
         at_eq: &[u16],
         at_in: &[u16],
     ) -> Result<(), EmbeddedQpError> {
-        self.update_sparse_checked(data, at_eq, at_in, false)
-    }
-
-    /// [`EmbeddedQp::update_sparse`] for a caller that has checked every value finite
-    /// (`finite`: the QP layer's own check comes first), so that the values are not checked
-    /// twice a tick. The lengths are checked either way.
-    pub(crate) fn update_sparse_checked(
-        &mut self,
-        data: &EmbeddedQpData<'_>,
-        at_eq: &[u16],
-        at_in: &[u16],
-        finite: bool,
-    ) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
-        self.load(data, (at_eq.len(), at_in.len()), finite, |a| {
+        self.load(data, (at_eq.len(), at_in.len()), false, |a| {
             let at = |k: u16| (usize::from(k) / n, usize::from(k) % n);
             for (&k, &v) in at_eq.iter().zip(data.a_eq) {
                 let (r, c) = at(k);
@@ -207,6 +195,34 @@ impl EmbeddedQp {
                 let (r, c) = at(k);
                 if r < m_in {
                     a[m_eq + r][c] = v;
+                }
+            }
+        })
+    }
+
+    /// [`EmbeddedQp::update_sparse`] with the positions `r * MAX_VARS + c` (the solver's own row
+    /// stride: no division a value) for a caller that has checked every value finite (the QP
+    /// layer, whose own check comes first): the values are checked once a tick, not twice. The
+    /// lengths are checked; a position past the rows is dropped.
+    pub(crate) fn update_strided(
+        &mut self,
+        data: &EmbeddedQpData<'_>,
+        at_eq: &[u16],
+        at_in: &[u16],
+    ) -> Result<(), EmbeddedQpError> {
+        let (m_eq, m_in) = (self.m_eq, self.m_in);
+        self.load(data, (at_eq.len(), at_in.len()), true, |a| {
+            // m_eq + m_in <= MAX_ROWS (`reset`).
+            let (eq, rest) = a.as_flattened_mut().split_at_mut(m_eq * MAX_VARS);
+            let rows_in = &mut rest[..m_in * MAX_VARS];
+            for (&k, &v) in at_eq.iter().zip(data.a_eq) {
+                if let Some(x) = eq.get_mut(usize::from(k)) {
+                    *x = v;
+                }
+            }
+            for (&k, &v) in at_in.iter().zip(data.a_in) {
+                if let Some(x) = rows_in.get_mut(usize::from(k)) {
+                    *x = v;
                 }
             }
         })

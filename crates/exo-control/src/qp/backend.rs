@@ -13,7 +13,7 @@ use super::error::QpError;
 use super::pattern::QpPattern;
 use super::settings::QpSettings;
 use super::status::QpStatus;
-use crate::embedded_qp::{EmbeddedQp, EmbeddedQpData, EmbeddedQpError, EmbeddedSettings, MAX_ACTIVE};
+use crate::embedded_qp::{EmbeddedQp, EmbeddedQpData, EmbeddedQpError, EmbeddedSettings, MAX_ACTIVE, MAX_VARS};
 
 /// Which solver a controller's QPs run on: a setting of std builds (Clarabel by default);
 /// without std the embedded solver is the only one.
@@ -220,10 +220,13 @@ impl Dense {
         self.at_p.clear();
         // P's upper triangle, row by row: entry (r, c), c >= r, at r n - r (r - 1) / 2 + c - r.
         self.at_p.extend(pattern.p.iter().map(|&(r, c)| at(r * n - r * r.saturating_sub(1) / 2 + c - r)));
+        // A's positions in the solver's row stride (`EmbeddedQp::update_strided`); a column
+        // past n is dropped.
+        let at_a = |(r, c): (usize, usize)| if c < n { at(r * MAX_VARS + c) } else { u16::MAX };
         self.at_a_eq.clear();
-        self.at_a_eq.extend(pattern.a_eq.iter().map(|&(r, c)| at(r * n + c)));
+        self.at_a_eq.extend(pattern.a_eq.iter().map(|&e| at_a(e)));
         self.at_a_in.clear();
-        self.at_a_in.extend(pattern.a_in.iter().map(|&(r, c)| at(r * n + c)));
+        self.at_a_in.extend(pattern.a_in.iter().map(|&e| at_a(e)));
         self.p.clear();
         self.p.resize(n * (n + 1) / 2, 0.0);
     }
@@ -275,7 +278,7 @@ impl Dense {
         // A P the factorisation refuses is the solve's failure, not the update's: the
         // controller's fallbacks take it as they take an unsolved QP.
         // Every value was checked finite above (and P's positions off the pattern are zeros).
-        match self.qp.update_sparse_checked(&dense_p, &self.at_a_eq, &self.at_a_in, true) {
+        match self.qp.update_strided(&dense_p, &self.at_a_eq, &self.at_a_in) {
             Ok(()) => {
                 self.singular = false;
                 Ok(())
