@@ -214,7 +214,7 @@ impl DisturbanceObserver {
         let on = |j: usize| j < NU && self.settings.joints[j];
         let mut a = SMatrix::<f64, NM, NQP>::zeros();
         for r in 0..NM {
-            let terms = Terms::<NC_MAX>::of(s.row(r).iter().copied());
+            let terms = Terms::<NC_MAX>::of((0..NC_MAX).map(|k| s[(r, k)]));
             for j in (0..NU).filter(|&j| on(j)) {
                 let col = &gx.as_slice()[j * NC_MAX..(j + 1) * NC_MAX];
                 a[(r, j)] = terms.dot(col).unwrap_or_else(|| full_dot(NC_MAX, |k| s[(r, k)], |k| col[k]));

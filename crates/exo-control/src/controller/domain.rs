@@ -327,7 +327,8 @@ impl DomainController {
     /// Makes the workspace the live stage's (its contacts' layout, its reduced pattern), after
     /// [`DomainController::park`] or a switch. Allocation-free.
     pub(crate) fn activate(&mut self) {
-        self.ws.activate(self.stage.asm.layout, &self.stage.asm.rows);
+        let scratch = self.stage.asm.reduction.scratch();
+        self.ws.activate(self.stage.asm.layout, &self.stage.asm.rows, Some(scratch));
         self.stage.asm.reduction.fill_pattern(&mut self.ws.pattern);
     }
 

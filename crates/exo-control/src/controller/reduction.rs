@@ -197,6 +197,12 @@ impl Reduction {
         }
     }
 
+    /// The part of the `a_full` scratch of [`Reduction::rows`] that it reads (the rows after
+    /// those read in place), which must be zero off the pattern when the stage starts.
+    pub(crate) fn scratch(&self) -> core::ops::Range<usize> {
+        self.dense_prefix * NQP..self.row_dense.len() * NQP
+    }
+
     /// M and c of this tick from the full `a_eq` (row-major ny x 15) and `b_eq`; false when B is
     /// numerically singular (nothing else is usable then).
     pub(crate) fn factor(&mut self, a_eq: &[f64], b_eq: &[f64]) -> bool {

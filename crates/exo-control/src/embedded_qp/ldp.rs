@@ -77,10 +77,10 @@ impl Ldp {
         self.mirror = [0; MIRROR_WORDS];
     }
 
-    /// The symmetric n x n matrix of an upper triangle given row by row (`n (n + 1) / 2` values;
-    /// missing ones read as zero).
-    pub(crate) fn symmetric(upper: &[f64], n: usize) -> [[f64; MAX_VARS]; MAX_VARS] {
-        let mut p = [[0.0; MAX_VARS]; MAX_VARS];
+    /// Writes into `p` the symmetric n x n matrix of an upper triangle given row by row
+    /// (`n (n + 1) / 2` values; missing ones read as zero); its entries past n are left as they
+    /// are (nothing reads them).
+    pub(crate) fn symmetric_into(upper: &[f64], n: usize, p: &mut [[f64; MAX_VARS]; MAX_VARS]) {
         let mut values = upper.iter();
         for r in 0..n {
             for c in r..n {
@@ -88,16 +88,36 @@ impl Ldp {
                 (p[r][c], p[c][r]) = (v, v);
             }
         }
-        p
     }
 
     /// The lower Cholesky factor of the symmetric `p` (n x n), or the column where a pivot is
     /// not positive (relative to P's largest diagonal entry, 1e-14).
+    #[cfg(test)]
     pub(crate) fn cholesky(p: &[[f64; MAX_VARS]; MAX_VARS], n: usize) -> Result<[[f64; MAX_VARS]; MAX_VARS], usize> {
         let mut l = [[0.0; MAX_VARS]; MAX_VARS];
-        let diag_max = (0..n).fold(0.0f64, |m, i| m.max(p[i][i].abs()));
+        Self::cholesky_of(|i, j| p[i][j], n, &mut l)?;
+        Ok(l)
+    }
+
+    /// [`Ldp::cholesky`] of P given by its upper triangle row by row (`n (n + 1) / 2` values, as
+    /// [`Ldp::symmetric_into`] reads it; the same numbers), into `l` (its lower triangle within
+    /// n written; the rest untouched).
+    pub(crate) fn cholesky_upper(upper: &[f64], n: usize, l: &mut [[f64; MAX_VARS]; MAX_VARS]) -> Result<(), usize> {
+        // Entry (i, j), j <= i, is upper's (j, i): row j starts at j n - j (j - 1) / 2.
+        let at = |i: usize, j: usize| upper.get(j * n - j * j.saturating_sub(1) / 2 + i - j).copied().unwrap_or(0.0);
+        Self::cholesky_of(at, n, l)
+    }
+
+    /// The factor of the symmetric matrix whose entry (i, j), j <= i, is `p(i, j)`.
+    #[inline]
+    fn cholesky_of(
+        p: impl Fn(usize, usize) -> f64,
+        n: usize,
+        l: &mut [[f64; MAX_VARS]; MAX_VARS],
+    ) -> Result<(), usize> {
+        let diag_max = (0..n).fold(0.0f64, |m, i| m.max(p(i, i).abs()));
         for j in 0..n {
-            let s = p[j][j] - dot(&l[j][..j], &l[j][..j]);
+            let s = p(j, j) - dot(&l[j][..j], &l[j][..j]);
             let positive = s > 1e-14 * diag_max; // (false for NaN)
             if !positive {
                 return Err(j);
@@ -105,10 +125,10 @@ impl Ldp {
             let ljj = crate::sqrt::sqrt(s);
             l[j][j] = ljj;
             for i in j + 1..n {
-                l[i][j] = (p[i][j] - dot(&l[i][..j], &l[j][..j])) / ljj;
+                l[i][j] = (p(i, j) - dot(&l[i][..j], &l[j][..j])) / ljj;
             }
         }
-        Ok(l)
+        Ok(())
     }
 
     /// Sets L (from [`Ldp::cholesky`]), then v, the unit rows and offsets of `a` and `b`

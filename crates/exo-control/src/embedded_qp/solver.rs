@@ -139,13 +139,48 @@ impl EmbeddedQp {
     /// cost a stage switch of the controller (benches/README.md).
     pub fn reset(&mut self, n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpError> {
         check_capacity(n, m_eq, m_in)?;
-        (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
         // The new shape's part of A is cleared: `update_sparse` writes only its pattern's
         // positions and keeps the others, which must be zero, not the last QP's values (a
         // sparse QP retargeted after a dense one otherwise solves that QP's stale entries).
         for row in &mut self.a[..m_eq + m_in] {
             row[..n].fill(0.0);
         }
+        self.reset_but_a(n, m_eq, m_in);
+        Ok(())
+    }
+
+    /// [`EmbeddedQp::reset`] for a solver whose A has been written by
+    /// [`EmbeddedQp::update_strided`] alone, at the positions `at_eq`, `at_in` (the last QP's):
+    /// zeroing those leaves all of A zero, as clearing the new shape's rows would (a fraction of
+    /// the stores: a stage switch of the controller).
+    pub(crate) fn reset_strided(
+        &mut self,
+        n: usize,
+        m_eq: usize,
+        m_in: usize,
+        at_eq: &[u16],
+        at_in: &[u16],
+    ) -> Result<(), EmbeddedQpError> {
+        check_capacity(n, m_eq, m_in)?;
+        // `update_strided`'s positions, in the last shape's split of the rows.
+        let (eq, rest) = self.a.as_flattened_mut().split_at_mut(self.m_eq * MAX_VARS);
+        for &k in at_eq {
+            if let Some(x) = eq.get_mut(usize::from(k)) {
+                *x = 0.0;
+            }
+        }
+        for &k in at_in {
+            if let Some(x) = rest.get_mut(usize::from(k)) {
+                *x = 0.0;
+            }
+        }
+        self.reset_but_a(n, m_eq, m_in);
+        Ok(())
+    }
+
+    /// Everything of a reset but A (the shape checked).
+    fn reset_but_a(&mut self, n: usize, m_eq: usize, m_in: usize) {
+        (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
         self.has_data = false;
         self.q = [0.0; MAX_VARS];
         self.b = [0.0; MAX_ROWS];
@@ -156,7 +191,6 @@ impl EmbeddedQp {
         self.x = [0.0; MAX_VARS];
         self.y = [0.0; MAX_ROWS];
         self.info = EmbeddedInfo { status: EmbeddedStatus::Unsolved, iterations: 0, objective: f64::NAN };
-        Ok(())
     }
 
     /// Replaces every value. The slices are checked (lengths, finiteness) and P factored before
@@ -246,9 +280,10 @@ impl EmbeddedQp {
         check("b_eq", data.b_eq, m_eq)?;
         check("a_in", data.a_in, a_len.1)?;
         check("b_in", data.b_in, m_in)?;
-        let p = Ldp::symmetric(data.p, n);
-        let l = Ldp::cholesky(&p, n).map_err(|column| EmbeddedQpError::NotPositiveDefinite { column })?;
-        self.p = p;
+        // P factored from its upper triangle, then kept whole (no copy of it between).
+        let mut l = [[0.0; MAX_VARS]; MAX_VARS];
+        Ldp::cholesky_upper(data.p, n, &mut l).map_err(|column| EmbeddedQpError::NotPositiveDefinite { column })?;
+        Ldp::symmetric_into(data.p, n, &mut self.p);
         self.q[..n].copy_from_slice(data.q);
         rows(&mut self.a);
         self.b[..m_eq].copy_from_slice(data.b_eq);

@@ -241,7 +241,8 @@ impl Dense {
         if !room {
             return Err(QpError::BadSetting { field: "qp: retarget beyond the reserved pattern" });
         }
-        self.qp.reset(n, m_eq, m_in).map_err(embedded_err)?;
+        // A was written at the last pattern's positions alone (`update_strided`): those zeroed.
+        self.qp.reset_strided(n, m_eq, m_in, &self.at_a_eq, &self.at_a_in).map_err(embedded_err)?;
         self.scatter_of(pattern);
         self.singular = false;
         Ok(())

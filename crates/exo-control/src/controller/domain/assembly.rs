@@ -138,7 +138,7 @@ impl Assembly {
             HalfPlanes::from_polygon(polygon)?,
             !settings.contact_constraints,
         )?;
-        ws.activate(layout, &rows);
+        ws.activate(layout, &rows, None);
         let ny = reference.ny();
         settings.gains.validate(ny)?;
         let m_dense = ws.rows.len() + if law == Law::Sp { JOINT_ROWS } else { 0 };
@@ -311,7 +311,7 @@ impl Assembly {
         let jh = ws.terms.jacobian_padded();
         let (ax, a0) = (ws.elim.qddot_x(), ws.elim.qddot0());
         for r in 0..ny {
-            let terms = Terms::<NV>::of(jh.row(r).iter().copied());
+            let terms = Terms::<NV>::of((0..NV).map(|k| jh[(r, k)]));
             let row = &mut ws.a_eq[r * NQP..(r + 1) * NQP];
             for (c, a) in row.iter_mut().enumerate() {
                 let col = &ax.as_slice()[c * NV..(c + 1) * NV];
@@ -328,7 +328,7 @@ impl Assembly {
         let (rot, gx, g0) = (ws.elim.torso_rotation(), ws.elim.gamma_x(), ws.elim.gamma0());
         let m_wr = ws.rows.len();
         for r in 0..m_wr {
-            let terms = Terms::<NC_MAX>::of(s.row(r).iter().copied());
+            let terms = Terms::<NC_MAX>::of((0..NC_MAX).map(|k| s[(r, k)]));
             let row = &mut ws.a_in[r * NQP..(r + 1) * NQP];
             let col = |c: usize| &gx.as_slice()[c * NC_MAX..(c + 1) * NC_MAX];
             let full = |c: usize| full_dot(NC_MAX, |k| s[(r, k)], |k| col(c)[k]);

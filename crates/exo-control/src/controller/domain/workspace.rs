@@ -6,6 +6,7 @@
 
 use alloc::boxed::Box;
 use alloc::vec::Vec;
+use core::ops::Range;
 use core::ptr::addr_of_mut;
 
 use exo_dynamics::Model;
@@ -164,11 +165,14 @@ impl Workspace {
 
     /// Makes the workspace the one of a stage with contacts `layout` and wrench rows `rows`:
     /// the elimination takes its layout, the rows are rebuilt and the reduction's scratch is
-    /// cleared (zero off the stage's pattern).
+    /// cleared (zero off the stage's pattern): all of it, or (`scratch`, the stage's
+    /// reduction's `Reduction::scratch`) the part its reduction reads.
     /// Allocation-free.
-    pub(super) fn activate(&mut self, layout: ContactLayout, rows: &RowsSpec) {
+    pub(super) fn activate(&mut self, layout: ContactLayout, rows: &RowsSpec, scratch: Option<Range<usize>>) {
         self.elim.set_layout(layout);
         self.rows.rebuild(&self.elim, rows);
-        self.a_full.fill(0.0);
+        let len = self.a_full.len();
+        let part = scratch.map_or(0..len, |r| r.start.min(len)..r.end.min(len));
+        self.a_full[part].fill(0.0);
     }
 }
