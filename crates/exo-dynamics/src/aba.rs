@@ -21,6 +21,8 @@ pub fn aba<'d>(
     check_input("v", v, model.nv())?;
     check_input("tau", tau, model.nv())?;
     joint_placements(model, data, q)?;
+    // This pass writes `v` and `a`: the velocity products' cache goes.
+    data.vel_valid = false;
     *at_mut(&mut data.v, 0)? = Motion::ZERO;
     for b in model.bodies() {
         let i = b.index;

@@ -48,10 +48,15 @@ pub struct Data {
     pub(crate) subtree_mass: Vec<f64>,
     /// CoM: subtree first moment of mass, world frame.
     pub(crate) subtree_mc: Vec<Vector3<f64>>,
-    /// The q at which `o_m_i` was computed.
+    /// The q at which `o_m_i` was computed (`nv` entries), then the v of the velocity products
+    /// (`nv` more; one buffer for both keeps `Data`, built on construction's stack, as small).
     pub(crate) kin_q: Vec<f64>,
     /// Whether `o_m_i` and `kin_q` are valid.
     pub(crate) kin_valid: bool,
+    /// Whether `v` and `a` hold the velocity products (`kinematics::velocity_products`) at
+    /// `kin_q` (both halves) and are valid (any pass that writes `v` or `a`, or recomputes
+    /// the placements, clears it).
+    pub(crate) vel_valid: bool,
     /// The id of the model this workspace was built for.
     pub(crate) model_id: usize,
 }
@@ -79,8 +84,9 @@ impl Data {
             o_ic: vec![OriginInertia::default(); n],
             subtree_mass: vec![0.0; n],
             subtree_mc: vec![Vector3::zeros(); n],
-            kin_q: vec![0.0; nv],
+            kin_q: vec![0.0; 2 * nv],
             kin_valid: false,
+            vel_valid: false,
             model_id: model.id,
         }
     }

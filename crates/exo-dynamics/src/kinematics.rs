@@ -13,12 +13,13 @@ use crate::spatial::{Motion, Se3};
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
     check_data(model, data)?;
     check_input("q", q, model.nq())?;
-    if data.kin_valid && data.kin_q.as_slice() == q {
+    if data.kin_valid && data.kin_q.get(..q.len()) == Some(q) {
         return Ok(());
     }
     // Stale until the pass completes (it cannot fail past the checks above, but an early
     // return must not leave a half-written cache marked valid).
     data.kin_valid = false;
+    data.vel_valid = false;
     // `q` has one coordinate per body (checked above).
     for (b, &qi) in model.bodies().zip(q) {
         let li = b.joint.placed(b.placement, b.rot_identity, &b.joint.displacement(qi));
@@ -36,7 +37,9 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
         *at_mut(&mut data.o_m_i, b.index)? = omi;
         *at_mut(&mut data.li_m_i, b.index)? = li;
     }
-    data.kin_q.copy_from_slice(q);
+    if let Some(at) = data.kin_q.get_mut(..q.len()) {
+        at.copy_from_slice(q);
+    }
     data.kin_valid = true;
     Ok(())
 }
@@ -46,10 +49,11 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
 pub(crate) fn joint_placements(model: &Model, data: &mut Data, q: &[f64]) -> Result<(), DynError> {
     check_data(model, data)?;
     check_input("q", q, model.nq())?;
-    if data.kin_valid && data.kin_q.as_slice() == q {
+    if data.kin_valid && data.kin_q.get(..q.len()) == Some(q) {
         return Ok(());
     }
     data.kin_valid = false;
+    data.vel_valid = false;
     // `q` has one coordinate per body (checked above).
     for (b, &qi) in model.bodies().zip(q) {
         *at_mut(&mut data.li_m_i, b.index)? = b.joint.placed(b.placement, b.rot_identity, &b.joint.displacement(qi));
@@ -75,10 +79,16 @@ pub(crate) fn body_pose(data: &Data, joint: usize) -> Result<&Se3, DynError> {
 
 /// Body twists `v_i` and the accelerations `a_i` the bodies would have for zero joint
 /// acceleration and no gravity (both in body frames): the velocity-product terms behind
-/// every `Jdot qdot`. Runs [`forward_kinematics`] first.
+/// every `Jdot qdot`. Runs [`forward_kinematics`] first; reuses the last pass when it was at
+/// this (q, v) and nothing has written `v` or `a` since (the same numbers: a tick asks for them
+/// several times, from the contacts' and the outputs' `Jdot qdot` and the estimator's frames).
 pub(crate) fn velocity_products(model: &Model, data: &mut Data, q: &[f64], v: &[f64]) -> Result<(), DynError> {
     check_input("v", v, model.nv())?;
     forward_kinematics(model, data, q)?;
+    if data.vel_valid && data.kin_q.get(v.len()..) == Some(v) {
+        return Ok(());
+    }
+    data.vel_valid = false;
     *at_mut(&mut data.v, 0)? = Motion::ZERO;
     *at_mut(&mut data.a, 0)? = Motion::ZERO;
     for b in model.bodies() {
@@ -90,5 +100,9 @@ pub(crate) fn velocity_products(model: &Model, data: &mut Data, q: &[f64], v: &[
         *at_mut(&mut data.a, i)? = ai;
         *at_mut(&mut data.v, i)? = vi;
     }
+    if let Some(at) = data.kin_q.get_mut(v.len()..) {
+        at.copy_from_slice(v);
+    }
+    data.vel_valid = true;
     Ok(())
 }

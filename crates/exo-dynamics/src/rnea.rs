@@ -46,6 +46,8 @@ fn rnea_impl<'d>(
     a: Option<&[f64]>,
 ) -> Result<&'d DVector<f64>, DynError> {
     joint_placements(model, data, q)?;
+    // This pass writes `v` and `a`: the velocity products' cache goes.
+    data.vel_valid = false;
     *at_mut(&mut data.v, 0)? = Motion::ZERO;
     // Gravity enters as an upward acceleration of the universe.
     *at_mut(&mut data.a, 0)? = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
