@@ -18,8 +18,9 @@ pub(crate) struct WorkingSet {
     len: usize,
     rows: [usize; MAX_ACTIVE],
     member: [bool; MAX_ROWS],
-    /// Unit lower triangular L (row r, columns < r; the diagonal is implicit).
-    l: [[f64; MAX_ACTIVE]; MAX_ACTIVE],
+    /// Unit lower triangular L, its strict lower triangle row by row (row r, columns < r, at
+    /// r (r - 1) / 2: [`l_row`]; the diagonal is implicit, nothing above it is stored).
+    l: [f64; PACKED],
     /// The pivots D (the last one 0 when singular).
     pivot: [f64; MAX_ACTIVE],
     singular: bool,
@@ -31,7 +32,7 @@ impl WorkingSet {
             len: 0,
             rows: [0; MAX_ACTIVE],
             member: [false; MAX_ROWS],
-            l: [[0.0; MAX_ACTIVE]; MAX_ACTIVE],
+            l: [0.0; PACKED],
             pivot: [0.0; MAX_ACTIVE],
             singular: false,
         }
@@ -78,13 +79,13 @@ impl WorkingSet {
         // L D l = g: forward substitution, then divide by D.
         let mut z = [0.0; MAX_ACTIVE];
         for j in 0..k {
-            z[j] = g[j] - dot(&self.l[j][..j], &z[..j]);
+            z[j] = g[j] - dot(l_row(&self.l, j), &z[..j]);
         }
         let mut delta = 1.0;
         for j in 0..k {
             let lj = z[j] / self.pivot[j];
             delta -= lj * z[j];
-            self.l[k][j] = lj;
+            self.l[at(k, j)] = lj;
         }
         let independent = delta > tol_pivot; // (false for NaN)
         self.singular = dependent || !independent;
@@ -114,7 +115,7 @@ impl WorkingSet {
         self.member[self.rows[pos]] = false;
         let mut w = [0.0; MAX_ACTIVE];
         for r in pos + 1..k {
-            w[r] = self.l[r][pos];
+            w[r] = self.l[at(r, pos)];
         }
         let mut alpha = self.pivot[pos];
         // Rank-one update of rows/columns pos+1..k (method C1), written in place.
@@ -127,18 +128,20 @@ impl WorkingSet {
                 alpha *= d_old / d_new;
             }
             self.pivot[j] = d_new;
+            let mut i = at(j + 1, j);
             for r in j + 1..k {
-                w[r] -= p * self.l[r][j];
-                self.l[r][j] += beta * w[r];
+                w[r] -= p * self.l[i];
+                self.l[i] += beta * w[r];
+                i += r;
             }
         }
         // Shift rows and columns after pos up and left.
         for r in pos + 1..k {
             for c in 0..pos {
-                self.l[r - 1][c] = self.l[r][c];
+                self.l[at(r - 1, c)] = self.l[at(r, c)];
             }
             for c in pos + 1..r {
-                self.l[r - 1][c - 1] = self.l[r][c];
+                self.l[at(r - 1, c - 1)] = self.l[at(r, c)];
             }
             self.pivot[r - 1] = self.pivot[r];
             self.rows[r - 1] = self.rows[r];
@@ -159,15 +162,18 @@ impl WorkingSet {
     pub(crate) fn solve(&self, s: &mut [f64]) {
         let k = self.len;
         for j in 0..k {
-            s[j] -= dot(&self.l[j][..j], &s[..j]);
+            s[j] -= dot(l_row(&self.l, j), &s[..j]);
         }
         for j in 0..k {
             s[j] /= self.pivot[j];
         }
         for j in (0..k).rev() {
             let mut v = s[j];
+            // Column j of L down its rows: entry (r + 1, j) is r past (r, j).
+            let mut i = at(j + 1, j);
             for r in j + 1..k {
-                v -= self.l[r][j] * s[r];
+                v -= self.l[i] * s[r];
+                i += r;
             }
             s[j] = v;
         }
@@ -183,10 +189,28 @@ impl WorkingSet {
         p[k - 1] = 1.0;
         for j in (0..k - 1).rev() {
             let mut v = 0.0;
+            let mut i = at(j + 1, j);
             for r in j + 1..k {
-                v -= self.l[r][j] * p[r];
+                v -= self.l[i] * p[r];
+                i += r;
             }
             p[j] = v;
         }
     }
+}
+
+/// Entries of L's strict lower triangle.
+const PACKED: usize = MAX_ACTIVE * (MAX_ACTIVE - 1) / 2;
+
+/// Position of L's entry (r, c), c < r.
+#[inline]
+fn at(r: usize, c: usize) -> usize {
+    r * (r - 1) / 2 + c
+}
+
+/// Row r of L's strict lower triangle (r entries).
+#[inline]
+fn l_row(l: &[f64; PACKED], r: usize) -> &[f64] {
+    let start = r * r.saturating_sub(1) / 2;
+    &l[start..start + r]
 }
