@@ -616,3 +616,35 @@ fn reused_data_matches_fresh_data() {
         }
     });
 }
+
+/// The velocity products one pass leaves in `Data` serve the next `Jdot qdot` at the same
+/// (q, v) and no other: after another v, another q, RNEA or ABA (which write the same buffers),
+/// every result is bit for bit a fresh workspace's.
+#[test]
+fn velocity_products_are_reused_only_at_their_own_state() {
+    for_each_tree(31, default_spec, |tree, data, r, ctx| {
+        let m = &tree.model;
+        let (q, v, v2, a) = (random_q(r, m), random_v(r, m), random_v(r, m), random_a(r, m));
+        let q2 = random_q(r, m);
+        let id = tree.all_frames().last().expect("a frame");
+        let bits = |x: nalgebra::Vector6<f64>| x.map(f64::to_bits);
+        let fresh = |q: &[f64], v: &[f64]| bits(frame_jdot_qdot(m, &mut Data::new(m), q, v, id).unwrap());
+        let com_fresh = com_jdot_qdot(m, &mut Data::new(m), &q, &v).unwrap().map(f64::to_bits);
+        let mut check = |data: &mut Data, q: &[f64], v: &[f64], what: &str| {
+            assert_eq!(bits(frame_jdot_qdot(m, data, q, v, id).unwrap()), fresh(q, v), "{ctx}: {what}");
+        };
+        check(data, &q, &v, "first");
+        check(data, &q, &v, "again");
+        assert_eq!(com_jdot_qdot(m, data, &q, &v).unwrap().map(f64::to_bits), com_fresh, "{ctx}: CoM after a frame");
+        check(data, &q, &v2, "another v");
+        check(data, &q2, &v2, "another q");
+        check(data, &q, &v, "back");
+        rnea(m, data, &q, &v2, &a).unwrap();
+        check(data, &q, &v, "after RNEA");
+        // (A random tree's articulated inertia may be singular: the pass has written v either way.)
+        let _ = aba(m, data, &q, &v2, &a);
+        check(data, &q, &v, "after ABA");
+        nonlinear_effects(m, data, &q, &v).unwrap();
+        check(data, &q, &v, "after the nonlinear effects");
+    });
+}
