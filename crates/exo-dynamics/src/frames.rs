@@ -159,7 +159,10 @@ fn jacobian_columns(
     out: &mut DMatrixViewMut<'_, f64>,
     angular: bool,
 ) -> Result<(), DynError> {
-    out.fill(0.0);
+    // Column by column (each contiguous): a memset, not nalgebra's element iterator.
+    for j in 0..out.ncols() {
+        out.column_mut(j).as_mut_slice().fill(0.0);
+    }
     let mut j = body;
     while j != 0 {
         let joint = model.joint(j).ok_or(DynError::UnknownJoint { index: j })?;

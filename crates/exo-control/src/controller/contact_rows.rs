@@ -185,8 +185,8 @@ impl ContactRows {
     pub(crate) fn rebuild(&mut self, elim: &ContactElimination, spec: &RowsSpec) {
         let RowsSpec { mu_feet, mu_chair, gamma, soles, polygon, cleared } = *spec;
         (self.soles, self.polygon) = (soles, polygon);
-        self.s.fill(0.0);
-        self.w.fill(0.0);
+        self.s.as_mut_slice().fill(0.0);
+        self.w.as_mut_slice().fill(0.0);
         let mut r = 0;
         for k in 0..elim.contacts().len() {
             let Some((contact, o, _)) = elim.contact(k) else { continue };

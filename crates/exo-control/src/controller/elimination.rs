@@ -227,10 +227,12 @@ impl ContactElimination {
     pub fn update(&mut self, model: &Model, q: &[f64], qdot: &[f64]) -> Result<(), ControlError> {
         check_finite("q", q, NV)?;
         check_finite("qdot", qdot, NV)?;
-        self.d.copy_from(crba(model, &mut self.data, q)?);
-        self.h.copy_from(nonlinear_effects(model, &mut self.data, q, qdot)?);
-        self.j.fill(0.0);
-        self.jdot_qdot.fill(0.0);
+        // Slices (the model's nv checked at construction): a memcpy, not nalgebra's element loop.
+        self.d.as_mut_slice().copy_from_slice(crba(model, &mut self.data, q)?.as_slice());
+        self.h.as_mut_slice().copy_from_slice(nonlinear_effects(model, &mut self.data, q, qdot)?.as_slice());
+        // Slices: a memset, not nalgebra's element iterator.
+        self.j.as_mut_slice().fill(0.0);
+        self.jdot_qdot.as_mut_slice().fill(0.0);
         // The contacts' Jdot qdot from one pass of the velocity products.
         let n = self.layout.n_contacts;
         let frames = self.layout.slots.map(|s| s.frame);
@@ -269,7 +271,7 @@ impl ContactElimination {
         self.j.transpose_to(&mut self.w);
         self.chol_d.forward(&mut self.w);
         // V = L^-1 [B, J_ext^T]: the generalised forces of x.
-        self.v.fill(0.0);
+        self.v.as_mut_slice().fill(0.0);
         for i in 0..NU {
             self.v[(NV - NU + i, i)] = 1.0;
         }

@@ -74,10 +74,11 @@ impl OutputTerms {
     /// Zeroes everything and sets the number of outputs (checked by the callers).
     pub(crate) fn reset(&mut self, ny: usize) {
         self.ny = ny;
-        self.h.fill(0.0);
-        self.hdot.fill(0.0);
-        self.jacobian.fill(0.0);
-        self.jdot_qdot.fill(0.0);
+        // Slices: a memset, not nalgebra's element iterator.
+        self.h.as_mut_slice().fill(0.0);
+        self.hdot.as_mut_slice().fill(0.0);
+        self.jacobian.as_mut_slice().fill(0.0);
+        self.jdot_qdot.as_mut_slice().fill(0.0);
     }
 
     /// J_h qdot from the Jacobian just written.
