@@ -77,7 +77,7 @@ impl HalfPlanes {
                 return Err(ControlError::Polygon { problem: "not strictly convex and counter-clockwise" });
             }
             // libm's square root is correctly rounded, as std's: the same bits on every build.
-            let len = libm::sqrt(e[0] * e[0] + e[1] * e[1]);
+            let len = crate::sqrt::sqrt(e[0] * e[0] + e[1] * e[1]);
             // Inside is on the left of each edge: outward normal (e_y, -e_x) / |e|.
             let a = [e[1] / len, -e[0] / len];
             hp.a[i] = a;
@@ -185,8 +185,8 @@ impl ContactRows {
     pub(crate) fn rebuild(&mut self, elim: &ContactElimination, spec: &RowsSpec) {
         let RowsSpec { mu_feet, mu_chair, gamma, soles, polygon, cleared } = *spec;
         (self.soles, self.polygon) = (soles, polygon);
-        self.s.fill(0.0);
-        self.w.fill(0.0);
+        self.s.as_mut_slice().fill(0.0);
+        self.w.as_mut_slice().fill(0.0);
         let mut r = 0;
         for k in 0..elim.contacts().len() {
             let Some((contact, o, _)) = elim.contact(k) else { continue };

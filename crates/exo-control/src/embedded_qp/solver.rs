@@ -139,30 +139,65 @@ impl EmbeddedQp {
     /// cost a stage switch of the controller (benches/README.md).
     pub fn reset(&mut self, n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpError> {
         check_capacity(n, m_eq, m_in)?;
-        (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
         // The new shape's part of A is cleared: `update_sparse` writes only its pattern's
         // positions and keeps the others, which must be zero, not the last QP's values (a
         // sparse QP retargeted after a dense one otherwise solves that QP's stale entries).
         for row in &mut self.a[..m_eq + m_in] {
             row[..n].fill(0.0);
         }
+        self.reset_but_a(n, m_eq, m_in);
+        Ok(())
+    }
+
+    /// [`EmbeddedQp::reset`] for a solver whose A has been written by
+    /// [`EmbeddedQp::update_strided`] alone, at the positions `at_eq`, `at_in` (the last QP's):
+    /// zeroing those leaves all of A zero, as clearing the new shape's rows would (a fraction of
+    /// the stores: a stage switch of the controller).
+    pub(crate) fn reset_strided(
+        &mut self,
+        n: usize,
+        m_eq: usize,
+        m_in: usize,
+        at_eq: &[u16],
+        at_in: &[u16],
+    ) -> Result<(), EmbeddedQpError> {
+        check_capacity(n, m_eq, m_in)?;
+        // `update_strided`'s positions, in the last shape's split of the rows.
+        let (eq, rest) = self.a.as_flattened_mut().split_at_mut(self.m_eq * MAX_VARS);
+        for &k in at_eq {
+            if let Some(x) = eq.get_mut(usize::from(k)) {
+                *x = 0.0;
+            }
+        }
+        for &k in at_in {
+            if let Some(x) = rest.get_mut(usize::from(k)) {
+                *x = 0.0;
+            }
+        }
+        self.reset_but_a(n, m_eq, m_in);
+        Ok(())
+    }
+
+    /// Everything of a reset but A (the shape checked).
+    fn reset_but_a(&mut self, n: usize, m_eq: usize, m_in: usize) {
+        (self.n, self.m_eq, self.m_in) = (n, m_eq, m_in);
         self.has_data = false;
         self.q = [0.0; MAX_VARS];
         self.b = [0.0; MAX_ROWS];
         self.ldp.reset(n, m_eq + m_in);
-        self.ws = WorkingSet::new();
+        // Empty, as new: its factor's entries are written by each join before they are read.
+        self.ws.clear();
         self.n_warm = 0;
         self.x = [0.0; MAX_VARS];
         self.y = [0.0; MAX_ROWS];
         self.info = EmbeddedInfo { status: EmbeddedStatus::Unsolved, iterations: 0, objective: f64::NAN };
-        Ok(())
     }
 
     /// Replaces every value. The slices are checked (lengths, finiteness) and P factored before
     /// anything is written, so on error the previous data stay. The warm start is kept.
     pub fn update(&mut self, data: &EmbeddedQpData<'_>) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
-        self.load(data, (m_eq * n, m_in * n), |a| {
+        self.load(data, (m_eq * n, m_in * n), false, |a| {
             let rows = data.a_eq.chunks_exact(n).chain(data.a_in.chunks_exact(n));
             for (dst, src) in a.iter_mut().zip(rows) {
                 dst[..n].copy_from_slice(src);
@@ -182,7 +217,7 @@ impl EmbeddedQp {
         at_in: &[u16],
     ) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
-        self.load(data, (at_eq.len(), at_in.len()), |a| {
+        self.load(data, (at_eq.len(), at_in.len()), false, |a| {
             let at = |k: u16| (usize::from(k) / n, usize::from(k) % n);
             for (&k, &v) in at_eq.iter().zip(data.a_eq) {
                 let (r, c) = at(k);
@@ -199,24 +234,56 @@ impl EmbeddedQp {
         })
     }
 
-    /// An update: every slice checked (A_eq's and A_in's `a_len` long), P factored, then A's
-    /// rows written by `rows` and everything transformed.
+    /// [`EmbeddedQp::update_sparse`] with the positions `r * MAX_VARS + c` (the solver's own row
+    /// stride: no division a value) for a caller that has checked every value finite (the QP
+    /// layer, whose own check comes first): the values are checked once a tick, not twice. The
+    /// lengths are checked; a position past the rows is dropped.
+    pub(crate) fn update_strided(
+        &mut self,
+        data: &EmbeddedQpData<'_>,
+        at_eq: &[u16],
+        at_in: &[u16],
+    ) -> Result<(), EmbeddedQpError> {
+        let (m_eq, m_in) = (self.m_eq, self.m_in);
+        self.load(data, (at_eq.len(), at_in.len()), true, |a| {
+            // m_eq + m_in <= MAX_ROWS (`reset`).
+            let (eq, rest) = a.as_flattened_mut().split_at_mut(m_eq * MAX_VARS);
+            let rows_in = &mut rest[..m_in * MAX_VARS];
+            for (&k, &v) in at_eq.iter().zip(data.a_eq) {
+                if let Some(x) = eq.get_mut(usize::from(k)) {
+                    *x = v;
+                }
+            }
+            for (&k, &v) in at_in.iter().zip(data.a_in) {
+                if let Some(x) = rows_in.get_mut(usize::from(k)) {
+                    *x = v;
+                }
+            }
+        })
+    }
+
+    /// An update: every slice checked (A_eq's and A_in's `a_len` long; finite unless `finite`
+    /// says the caller checked), P factored, then A's rows written by `rows` and everything
+    /// transformed.
     fn load(
         &mut self,
         data: &EmbeddedQpData<'_>,
         a_len: (usize, usize),
+        finite: bool,
         rows: impl FnOnce(&mut [[f64; MAX_VARS]; MAX_ROWS]),
     ) -> Result<(), EmbeddedQpError> {
         let (n, m_eq, m_in) = (self.n, self.m_eq, self.m_in);
+        let check = |arg, values: &[f64], expected| check(arg, values, expected, !finite);
         check("p", data.p, n * (n + 1) / 2)?;
         check("q", data.q, n)?;
         check("a_eq", data.a_eq, a_len.0)?;
         check("b_eq", data.b_eq, m_eq)?;
         check("a_in", data.a_in, a_len.1)?;
         check("b_in", data.b_in, m_in)?;
-        let p = Ldp::symmetric(data.p, n);
-        let l = Ldp::cholesky(&p, n).map_err(|column| EmbeddedQpError::NotPositiveDefinite { column })?;
-        self.p = p;
+        // P factored from its upper triangle, then kept whole (no copy of it between).
+        let mut l = [[0.0; MAX_VARS]; MAX_VARS];
+        Ldp::cholesky_upper(data.p, n, &mut l).map_err(|column| EmbeddedQpError::NotPositiveDefinite { column })?;
+        Ldp::symmetric_into(data.p, n, &mut self.p);
         self.q[..n].copy_from_slice(data.q);
         rows(&mut self.a);
         self.b[..m_eq].copy_from_slice(data.b_eq);
@@ -339,10 +406,18 @@ impl EmbeddedQp {
         if !x.iter().all(|v| v.is_finite()) {
             return false;
         }
+        // A mirror row's products are its partner's negated (`Ldp::is_mirror`; a zero's sign
+        // changes no comparison below), its largest term the same.
+        let (mut ax, mut largest) = (0.0, 0.0f64);
         (0..self.m_eq + self.m_in).all(|i| {
-            let row = &self.a[i][..n];
-            let ax = dot(row, x);
-            let size = row.iter().zip(x).fold(self.b[i].abs().max(1.0), |a, (r, v)| a.max((r * v).abs()));
+            if self.ldp.is_mirror(i) {
+                ax = -ax;
+            } else {
+                let row = &self.a[i][..n];
+                ax = dot(row, x);
+                largest = row.iter().zip(x).fold(0.0f64, |a, (r, v)| a.max((r * v).abs()));
+            }
+            let size = self.b[i].abs().max(1.0).max(largest);
             let r = ax - self.b[i];
             let tol = self.settings.tol_check * size;
             if i < self.m_eq {
@@ -374,10 +449,13 @@ fn check_capacity(n: usize, m_eq: usize, m_in: usize) -> Result<(), EmbeddedQpEr
     Ok(())
 }
 
-/// Length and finiteness of one value slice.
-fn check(arg: &'static str, values: &[f64], expected: usize) -> Result<(), EmbeddedQpError> {
+/// Length and (with `finite`) finiteness of one value slice.
+fn check(arg: &'static str, values: &[f64], expected: usize, finite: bool) -> Result<(), EmbeddedQpError> {
     if values.len() != expected {
         return Err(EmbeddedQpError::SizeMismatch { arg, expected, got: values.len() });
+    }
+    if !finite {
+        return Ok(());
     }
     match values.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(EmbeddedQpError::NonFinite { arg, index }),
