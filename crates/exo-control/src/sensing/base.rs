@@ -11,15 +11,16 @@
 //!
 //! Why not the IMU (measured, issue 20): the campaign's falls at high IMU noise are aborts on
 //! the QP falling back after lift-off, and the noise is their cause: of 30 falls with 0.12-0.2
-//! deg of noise, 16 stand up when the same runs are made without it; with it the controller
-//! enters stand 2 early and its QP falls back there until the abort. The kinematic estimate
+//! deg of noise, 16 stand up when the same runs are made without it; with it 25 of them enter
+//! stand 2 after a median 11 ms of stand 1 (0.7-1.4 s without) and the QP falls back on a
+//! median 91 % of stand 2's ticks until the abort. The kinematic estimate
 //! carries none of the IMU's noise or bias and is the plant's base with exact encoders (to
 //! 1e-11); with 2^17-count encoders its orientation is within 6.2e-5 rad (the tests), against
 //! 8.7e-4 rad for the best IMU of the designed range (0.05 deg) and 3.5e-3 rad for the worst,
 //! so a variance-weighted fusion would give the IMU a weight below 5e-3: no fusion, a
 //! cross-check. Its rates come from the joint rates, which the base's translation rate used
 //! already; under raw one-tick differences of 2^17-count encoders the nominal runs now stand
-//! up (they fell with the gyro's rates). When the IMU and the feet disagree by more than
+//! up (they fell with the gyro's rates; they still leave the pitch-acceleration comfort band). When the IMU and the feet disagree by more than
 //! [`IMU_DISAGREEMENT_RAD`], the feet cannot be where they were anchored (a foot tipped or
 //! slipped): the orientation and its rate are then the IMU's, the translation from the feet
 //! with them (the estimate before this one); [`BaseEstimator::imu_disagreement`] reports it.
