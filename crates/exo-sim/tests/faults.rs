@@ -103,10 +103,12 @@ fn the_estimate_follows_the_plants_base_through_the_imus_noise() {
     assert!(r.samples.iter().any(|s| s.contacts == ContactSet::Standing), "past lift-off");
     let worst = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
     let (mut pose, mut twist, mut read) = (0.0f64, 0.0f64, 0.0f64);
-    for s in &r.samples {
-        pose = pose.max(worst(&s.input.sensors.q[..6], &s.q[..6]));
-        twist = twist.max(worst(&s.input.sensors.qdot[..6], &s.qdot[..6]));
-        read = read.max(worst(&s.input.raw.imu_angles, &s.q[3..6]));
+    // A sample is its tick's end: the tick's input was read at the previous sample's state.
+    for w in r.samples.windows(2) {
+        let (state, input) = (&w[0], &w[1].input);
+        pose = pose.max(worst(&input.sensors.q[..6], &state.q[..6]));
+        twist = twist.max(worst(&input.sensors.qdot[..6], &state.qdot[..6]));
+        read = read.max(worst(&input.raw.imu_angles, &state.q[3..6]));
     }
     println!(
         "{} ticks: the estimate within {pose:.2e} (m, rad), {twist:.2e} (m/s, rad/s); the IMU within {read:.2e} rad",
