@@ -630,7 +630,7 @@ fn velocity_products_are_reused_only_at_their_own_state() {
         let bits = |x: nalgebra::Vector6<f64>| x.map(f64::to_bits);
         let fresh = |q: &[f64], v: &[f64]| bits(frame_jdot_qdot(m, &mut Data::new(m), q, v, id).unwrap());
         let com_fresh = com_jdot_qdot(m, &mut Data::new(m), &q, &v).unwrap().map(f64::to_bits);
-        let mut check = |data: &mut Data, q: &[f64], v: &[f64], what: &str| {
+        let check = |data: &mut Data, q: &[f64], v: &[f64], what: &str| {
             assert_eq!(bits(frame_jdot_qdot(m, data, q, v, id).unwrap()), fresh(q, v), "{ctx}: {what}");
         };
         check(data, &q, &v, "first");
