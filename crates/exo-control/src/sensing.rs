@@ -3,11 +3,11 @@
 //!
 //! - [`RawFrame`]: what the exo's sensors read at one tick (encoders, the drives' joint rates,
 //!   the IMU's angles and rates, the feet's corner forces, the seat force, the stamp).
-//! - [`BaseEstimator`]: the floating base's pose and twist from the leg kinematics and the feet
-//!   anchored flat on the floor ([`Anchor`]), the IMU as a cross-check.
+//! - [`BaseEstimator`]: the floating base's position and velocity, which no sensor reads, from
+//!   the leg kinematics and the feet anchored on the floor.
 
 mod base;
 mod frame;
 
-pub use base::{Anchor, BaseEstimator, IMU_DISAGREEMENT_RAD};
+pub use base::BaseEstimator;
 pub use frame::RawFrame;

@@ -62,8 +62,7 @@ fn quantised_encoders_and_a_biased_imu_read_as_specified() {
         ..Faults::default()
     };
     let mut path = path_of(&plant, faults);
-    let reading = path.read(&plant.output().expect("output"));
-    let (raw, f) = (reading.raw, reading.sensors);
+    let f = read(&mut path, &mut plant);
     let quantum = std::f64::consts::TAU / f64::from(1u32 << 17);
     for j in 6..18 {
         let counts = f.q[j] / quantum;
@@ -71,15 +70,11 @@ fn quantised_encoders_and_a_biased_imu_read_as_specified() {
         assert!((f.q[j] - plant.q()[j]).abs() <= 0.5 * quantum + 1e-15, "joint {j} within half a count");
         assert_eq!(f.qdot[j], 0.0, "the first difference of a seated start");
     }
-    assert_eq!(raw.imu_angles[0], plant.q()[3], "no bias on yaw");
-    for k in [1, 2] {
-        assert!((raw.imu_angles[k] - plant.q()[3 + k] - 1f64.to_radians()).abs() < 1e-15, "1 deg bias read on {k}");
+    assert_eq!(f.q[3], plant.q()[3], "no bias on yaw");
+    for k in [4, 5] {
+        assert!((f.q[k] - plant.q()[k] - 1f64.to_radians()).abs() < 1e-15, "1 deg bias on coordinate {k}");
     }
-    // The estimate's orientation is the feet's, not the biased IMU's: within the encoders'
-    // counts (six joints a leg, half a count each: 3 counts), and the feet at their anchors.
-    for k in 3..6 {
-        assert!((f.q[k] - plant.q()[k]).abs() <= 3.0 * quantum, "coordinate {k}: {} vs {}", f.q[k], plant.q()[k]);
-    }
+    // The estimator puts the base where the read angles hold the anchored feet.
     let mut data = exo_dynamics::Data::new(&model);
     let anchors = plant.anchors();
     let mut err = 0.0f64;
@@ -88,34 +83,10 @@ fn quantised_encoders_and_a_biased_imu_read_as_specified() {
         let p = exo_dynamics::frame_placement(&model, &mut data, &f.q, id).expect("placement").translation;
         err = err.max((p - anchor).norm());
     }
-    // Each foot's chain is off by its own counts: the mean of the two leaves each foot within
-    // 6 counts x 1.2 m of its anchor.
-    assert!(err <= 6.0 * quantum * 1.2, "the feet within {err} m of their anchors");
-}
-
-#[test]
-fn the_estimate_follows_the_plants_base_through_the_imus_noise() {
-    // The campaign's largest IMU noise, through lift-off, on the controller's own model: the
-    // base from the feet is the plant's to its constraint drift (~1e-11 m), the IMU's angles
-    // are off by their noise.
-    let imu = ImuFault { noise_deg: 0.2, gyro_noise_deg_s: 0.8, bias_deg: 0.0 };
-    let r = run(Faults { imu, ..Faults::default() }, 1.8);
-    assert!(r.samples.iter().any(|s| s.contacts == ContactSet::Standing), "past lift-off");
-    let worst = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    let (mut pose, mut twist, mut read) = (0.0f64, 0.0f64, 0.0f64);
-    // A sample is its tick's end: the tick's input was read at the previous sample's state.
-    for w in r.samples.windows(2) {
-        let (state, input) = (&w[0], &w[1].input);
-        pose = pose.max(worst(&input.sensors.q[..6], &state.q[..6]));
-        twist = twist.max(worst(&input.sensors.qdot[..6], &state.qdot[..6]));
-        read = read.max(worst(&input.raw.imu_angles, &state.q[3..6]));
-    }
-    println!(
-        "{} ticks: the estimate within {pose:.2e} (m, rad), {twist:.2e} (m/s, rad/s); the IMU within {read:.2e} rad",
-        r.samples.len()
-    );
-    assert!(pose < 1e-9 && twist < 1e-9, "{pose:e} {twist:e}");
-    assert!(read > 0.5f64.to_radians(), "the IMU's noise ({read:e} rad) is in the frame read");
+    // Both feet cannot sit exactly at their anchors under a tilted base: the mean is kept.
+    let moved = (0..3).map(|k| (f.q[k] - plant.q()[k]).abs()).fold(0.0, f64::max);
+    assert!(moved > 1e-3, "a 1 deg tilt moves the estimated base ({moved} m)");
+    assert!(err < 0.01, "the feet within {err} m of their anchors");
 }
 
 #[test]

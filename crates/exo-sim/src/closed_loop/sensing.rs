@@ -3,16 +3,17 @@
 //! ([`exo_control::controller::Sensors`]), both delayed by the latency.
 //!
 //! Without encoder or IMU faults the controller's base pose and rate are the plant's state
-//! itself (an ideal state estimator), bit for bit. With them the base pose and twist are the
-//! controller core's estimate ([`exo_control::sensing::BaseEstimator`], as firmware forms it),
-//! on the controller's model, from the read joints and the feet where they were anchored (they
-//! never move on the ideal plant), the read orientation its cross-check.
+//! itself (an ideal state estimator), bit for bit. With them the base position and velocity are
+//! the controller core's estimate ([`exo_control::sensing::BaseEstimator`], as firmware forms
+//! it), on the controller's model, from the read orientation and joints and the feet where they
+//! were anchored (they never move on the ideal plant).
 
 use std::collections::VecDeque;
 
 use exo_control::controller::{ControlError, Sensors};
-use exo_control::sensing::{Anchor, BaseEstimator, RawFrame};
-use exo_dynamics::{Model, Se3};
+use exo_control::sensing::{BaseEstimator, RawFrame};
+use exo_dynamics::Model;
+use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -48,9 +49,9 @@ pub struct SensorPath {
 
 impl SensorPath {
     /// The path of `faults`, estimating on the controller's model `model` with the feet put
-    /// down flat at `anchors` (right, left sole poses, world), read every `dt` s.
-    pub fn new(model: &Model, faults: Faults, anchors: [Se3; 2], dt: f64) -> Result<Self, ControlError> {
-        let anchors = [Anchor::flat(&anchors[0])?, Anchor::flat(&anchors[1])?];
+    /// down at `anchors` (right, left sole origins, world), read every `dt` s.
+    pub fn new(model: &Model, faults: Faults, anchors: [Vector3<f64>; 2], dt: f64) -> Result<Self, ControlError> {
+        let anchors = anchors.map(|a| [a.x, a.y, a.z]);
         Ok(SensorPath {
             faults,
             rng: ChaCha8Rng::seed_from_u64(faults.seed),

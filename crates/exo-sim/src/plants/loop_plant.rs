@@ -2,7 +2,8 @@
 //! (the state and what the sensors read, [`PlantOutput`]), one tick under held inputs and what
 //! that tick leaves ([`TickEnd`]), and the run's contact records.
 
-use exo_dynamics::{Se3, EXO_NQ};
+use exo_dynamics::EXO_NQ;
+use nalgebra::Vector3;
 use serde::Serialize;
 
 use crate::plants::error::PlantError;
@@ -70,9 +71,9 @@ pub trait LoopPlant {
     fn dt(&self) -> f64;
     /// The state and the sensors at the current instant.
     fn output(&mut self) -> Result<PlantOutput, PlantError>;
-    /// Where the soles were put down (right, left), world poses: the leg-kinematics
+    /// Where the soles' origins were put down (right, left), world: the leg-kinematics
     /// estimator's reference.
-    fn feet_anchors(&self) -> [Se3; 2];
+    fn feet_anchors(&self) -> [Vector3<f64>; 2];
     /// The person's own joint torques (spasticity) acting before the first tick, the motors
     /// off: the plant's first readings are taken under them, as a person already seated in the
     /// exoskeleton loads its sensors.

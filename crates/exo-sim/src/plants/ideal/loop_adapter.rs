@@ -1,6 +1,6 @@
 //! The ideal plant as the closed loop drives it.
 
-use exo_dynamics::Se3;
+use nalgebra::Vector3;
 
 use super::IdealPlant;
 use crate::plants::error::PlantError;
@@ -23,9 +23,9 @@ impl LoopPlant for IdealPlant {
         let readings = self.read_sensors()?;
         Ok(PlantOutput { t: IdealPlant::t(self), q: as_state(self.q()), v: as_state(self.v()), readings })
     }
-    fn feet_anchors(&self) -> [Se3; 2] {
+    fn feet_anchors(&self) -> [Vector3<f64>; 2] {
         let a = self.anchors();
-        [a.right_foot, a.left_foot]
+        [a.right_foot.translation, a.left_foot.translation]
     }
     fn rest(&mut self, joint_torque: &[f64; 12]) -> Result<(), PlantError> {
         self.set_rest_inputs(&Inputs::new(&[0.0; 12], &[0.0; 3]).with_joint_torque(joint_torque))

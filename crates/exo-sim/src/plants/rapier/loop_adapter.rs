@@ -1,6 +1,7 @@
 //! The rapier plant as the closed loop drives it ([`RapierLoop`]): with the run's bookkeeping.
 
-use exo_dynamics::{frame_placement, Data, Model, Se3, EXO_NQ};
+use exo_dynamics::{frame_placement, Data, Model, EXO_NQ};
+use nalgebra::Vector3;
 
 use super::RapierPlant;
 use crate::plants::error::{frame, BuildError, PlantError};
@@ -17,19 +18,19 @@ use crate::plants::wrenches::ContactSet;
 pub struct RapierLoop {
     /// The plant.
     pub plant: RapierPlant,
-    anchors: [Se3; 2],
+    anchors: [Vector3<f64>; 2],
     slip: Slip,
     /// The contacts still to be brought to rest under the first tick's inputs.
     preload: bool,
 }
 
 impl RapierLoop {
-    /// `plant`, its state set: the soles' poses now are the anchors.
+    /// `plant`, its state set: the soles' origins now are the anchors.
     pub fn new(plant: RapierPlant, model: &Model) -> Result<Self, BuildError> {
         let mut data = Data::new(model);
-        let mut anchors = [Se3::IDENTITY; 2];
+        let mut anchors = [Vector3::zeros(); 2];
         for (a, name) in anchors.iter_mut().zip(["r_sole", "l_sole"]) {
-            *a = frame_placement(model, &mut data, plant.q(), frame(model, name)?)?;
+            *a = frame_placement(model, &mut data, plant.q(), frame(model, name)?)?.translation;
         }
         Ok(RapierLoop { plant, anchors, slip: Slip::default(), preload: true })
     }
@@ -49,7 +50,7 @@ impl LoopPlant for RapierLoop {
         let readings = self.plant.read_sensors()?;
         Ok(PlantOutput { t: self.plant.t(), q: as_state(self.plant.q()), v: as_state(self.plant.v()), readings })
     }
-    fn feet_anchors(&self) -> [Se3; 2] {
+    fn feet_anchors(&self) -> [Vector3<f64>; 2] {
         self.anchors
     }
     fn rest(&mut self, joint_torque: &[f64; 12]) -> Result<(), PlantError> {
