@@ -466,6 +466,7 @@ impl IdealPlant {
                 viol.check(&wrenches(&g, contacts), &friction);
             }
             let t_end = t0 + (i + 1) as f64 * h;
+            let mut end_gap = None;
             let mut end = self.rk4(&st, &a, h, contacts, inputs, t)?;
             self.prepare(&end, contacts, t_end)?;
             let (mut a_end, mut g_end) = self.kkt.solve(inputs);
@@ -489,6 +490,7 @@ impl IdealPlant {
                 (a_end, g_end) = self.kkt.solve(inputs);
             } else if let (Some(g0), Some(seat)) = (gap, self.seat) {
                 let g1 = self.seat_gap(&end, contacts)?.unwrap_or(f64::NAN);
+                end_gap = Some(g1);
                 if g0 > 0.0 && g1 <= 0.0 {
                     let (start, a0, ts) = (st, a, t);
                     let c = guard::locate(g0, g1, end, s_tol, |s| {
@@ -497,6 +499,7 @@ impl IdealPlant {
                     })?;
                     let p = self.sitting_point(&c.state_hi)?;
                     if seat.is_over(&p) {
+                        end_gap = None;
                         let te = t + c.s_hi * h;
                         touchdown = Some(te);
                         contacts = ContactSet::Sitting;
@@ -519,7 +522,11 @@ impl IdealPlant {
             t = t_end;
             a = a_end;
             g = g_end;
-            gap = self.seat_gap(&st, contacts)?;
+            // The end's gap, measured above unless an event changed the contacts.
+            gap = match end_gap {
+                Some(g) => Some(g),
+                None => self.seat_gap(&st, contacts)?,
+            };
         }
 
         self.state = st;
