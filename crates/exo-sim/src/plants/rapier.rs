@@ -28,9 +28,10 @@
 //!
 //! Limits: rapier's contacts are soft constraints (see [`RapierSettings::contact_frequency`]):
 //! at the default stiffness a loaded contact rests a few micrometres deep, and the contact
-//! forces carry a little solver noise (~1e-3 N standing still). The joints have no limits (nor
-//! do the ideal plant's). rapier's multibody integrator is first order (semi-implicit Euler
-//! with an implicit gyroscopic/Coriolis term), so the integration step must stay small. The
+//! forces carry a little solver noise (~1e-3 N standing still). The joints stop at the model's
+//! limits ([`RapierSettings::joint_stops`]; the ideal plant's joints have no stops). rapier's
+//! multibody integrator is first order (semi-implicit Euler with an implicit
+//! gyroscopic/Coriolis term), so the integration step must stay small. The
 //! cost is rapier's: about 0.3 ms of CPU per 1 ms tick at the defaults (three quarters of it
 //! re-assembling the multibody's mass matrix at every solver substep). The plant is not
 //! `Clone` (rapier's pipeline is not).
@@ -135,7 +136,7 @@ impl RapierPlant {
         let mut world = PhysicsWorld::new();
         world.gravity = convert::vector(&g);
         world.integration_parameters = settings.integration_parameters();
-        let rig = Rig::build(model, &mut world)?;
+        let rig = Rig::build(model, &mut world, settings.joint_stops)?;
         let colliders = Colliders::build(model, &rig, &settings, &mut world)?;
         // rapier would compute the bodies' mass properties (the model's, the colliders have
         // none) at the first step; now, so that they are there before it.

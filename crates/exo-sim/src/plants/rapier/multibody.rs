@@ -12,12 +12,14 @@
 //! model's torso frame moved to the torso's centre of mass (same axes). Everything placed on
 //! the torso (its children's joints, its frames, its collider) is re-expressed in that frame
 //! ([`Rig::local`]). rapier's default joint damping (0.1 on every angular coordinate) is
-//! removed and self-contacts are off.
+//! removed and self-contacts are off. With stops, each joint stops at the model's limits (the
+//! URDF's `<limit>`: the device's hardware bounds, Table 7's +- 5 degrees) as a rapier joint
+//! limit, an inelastic one-sided constraint on the joint's coordinate.
 
 use exo_dynamics::{JointKind, Model, Se3};
 use nalgebra::{Matrix3, Vector3};
 use rapier3d_f64::dynamics::{
-    GenericJointBuilder, JointAxesMask, Multibody, MultibodyIndex, MultibodyJointSet, RigidBodyBuilder,
+    GenericJointBuilder, JointAxesMask, JointAxis, Multibody, MultibodyIndex, MultibodyJointSet, RigidBodyBuilder,
     RigidBodyHandle, RigidBodySet,
 };
 use rapier3d_f64::pipeline::PhysicsWorld;
@@ -57,8 +59,9 @@ pub(crate) fn slot_of(joint: usize) -> Option<usize> {
 }
 
 impl Rig {
-    /// Adds the exo-system of `model` (checked to be the exo's 18 coordinates) to `world`.
-    pub fn build(model: &Model, world: &mut PhysicsWorld) -> Result<Self, BuildError> {
+    /// Adds the exo-system of `model` (checked to be the exo's 18 coordinates) to `world`, its
+    /// joints stopping at the model's limits with `stops`.
+    pub fn build(model: &Model, world: &mut PhysicsWorld, stops: bool) -> Result<Self, BuildError> {
         model.check_joint_order(&exo_dynamics::EXO_JOINT_ORDER)?;
         for i in 1..=ROOT_JOINT {
             let identity = model.placement(i).is_some_and(|p| *p == Se3::IDENTITY);
@@ -97,11 +100,15 @@ impl Rig {
             let placement = model.placement(joint).ok_or(BuildError::Topology { what: "no placement", joint })?;
             let frame1 = shift(&offsets[parent[k]], &placement.compose(&Se3::new(a, Vector3::zeros())));
             let frame2 = Se3::new(a, Vector3::zeros());
-            let data = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(convert::pose(&frame1))
                 .local_frame2(convert::pose(&frame2))
-                .contacts_enabled(false)
-                .build();
+                .contacts_enabled(false);
+            if stops {
+                let l = model.limits(6 + k).ok_or(BuildError::Topology { what: "no joint limits", joint })?;
+                builder = builder.limits(JointAxis::AngX, [l.lower, l.upper]);
+            }
+            let data = builder.build();
             world
                 .multibody_joints
                 .insert(bodies[parent[k]], bodies[1 + k], data, true)

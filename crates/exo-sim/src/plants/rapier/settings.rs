@@ -54,6 +54,10 @@ pub struct RapierSettings {
     /// ticks' wrenches agree with each other within rapier's solver noise (0.3 N m, 2 N) and
     /// with the ideal plant's. 0: no preload.
     pub contact_preload_steps: usize,
+    /// The joints stop at the model's limits (the URDF's `<limit>`, the device's hardware
+    /// bounds: Table 7's +- 5 degrees), as the device's mechanical stops do. Default true;
+    /// false: free joints, as the ideal plant's.
+    pub joint_stops: bool,
 }
 
 /// Thickness of the sole boxes, m: the box's bottom face is the sole rectangle, its top is
@@ -81,6 +85,7 @@ impl Default for RapierSettings {
             contact_frequency: 1000.0,
             contact_damping_ratio: 10.0,
             contact_preload_steps: 20,
+            joint_stops: true,
         }
     }
 }
