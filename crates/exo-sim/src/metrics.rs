@@ -386,7 +386,7 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
     if let Some(a) = abort {
         failures.push(format!("aborted at t = {:.3} s ({}, {})", a.t, a.reason.name(), a.mode.name()));
     }
-    let lifted = violations.foot_lift_off || run.slip.as_ref().is_some_and(|s| s.foot_lift_offs.iter().any(|&n| n > 0));
+    let lifted = foot_lifted_standing(run);
     let outcome = Outcome::of(&Ending {
         diverged: run.stopped.is_some(),
         lowest_com_m: run.samples.iter().map(|s| s.com[2]).fold(f64::INFINITY, f64::min),
@@ -432,6 +432,18 @@ pub fn summarize(run: &Run, root: &Path, model: &Model) -> Result<Summary, Metri
         slip: run.slip,
         plan: run.plan.clone(),
     })
+}
+
+/// Whether a foot pulled the ground (ideal plant: at a tick's end or a substep's) or lifted
+/// off (rapier) while the seat did not carry the person: [`Outcome`]'s fall. A foot that
+/// unloads while the person sits (a descent landing on the seat) is no fall; the success rule
+/// still fails on any pull ([`ViolationSummary::foot_lift_off`]).
+fn foot_lifted_standing(run: &Run) -> bool {
+    let pulled = |s: &Sample| s.contacts == ContactSet::Standing && (s.gamma[2] < 0.0 || s.gamma[8] < 0.0);
+    let pv = &run.violations;
+    run.samples.iter().any(pulled)
+        || pv.foot_lift_off_samples > pv.foot_lift_off_seated_samples
+        || run.slip.as_ref().is_some_and(|s| (0..2).any(|k| s.foot_lift_offs[k] > s.seated_lift_offs[k]))
 }
 
 /// A sample's contact, joint and torque violations into `v`.

@@ -25,8 +25,8 @@ pub enum Outcome {
     AbortedStanding,
     /// It fell: the CoM below [`FELL_COM_SHARE`] of standing, a foot's force pulling the ground
     /// (a real foot lifts: the ideal plant's bilateral feet pull instead) or lifting off
-    /// (rapier), or the plant's dynamics diverged. Judged before the abort: an abort that
-    /// fell is a fall.
+    /// (rapier) while the seat did not carry the person, or the plant's dynamics diverged.
+    /// Judged before the abort: an abort that fell is a fall.
     Fell,
     /// Neither stood, aborted nor fell: the run ended before the controller's stopping stage,
     /// the person neither standing nor down, and no abort (the simulated time ran out
@@ -43,7 +43,8 @@ pub struct Ending {
     pub diverged: bool,
     /// The lowest CoM height of the run, m (NaN if a sample was not finite).
     pub lowest_com_m: f64,
-    /// A foot pulled the ground or lifted off.
+    /// A foot pulled the ground or lifted off while the seat did not carry the person (a foot
+    /// unloading as a descent lands on the seat is no fall).
     pub foot_lifted: bool,
     /// The motion's final CoM height, m.
     pub standing_com_m: f64,

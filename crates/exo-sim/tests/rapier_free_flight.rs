@@ -36,7 +36,15 @@ fn free_flight_follows_the_ideal_plant() {
 
     let mut errors = Vec::new();
     for solver_iterations in [4, 8] {
-        let settings = RapierSettings { gravity: Some([0.0; 3]), substeps: 1, solver_iterations, ..Default::default() };
+        // Without rapier's joint stops: the ideal plant has none, and the brisk motion passes
+        // some joints' limits (tests/rapier_joint_stops.rs checks the stops).
+        let settings = RapierSettings {
+            gravity: Some([0.0; 3]),
+            substeps: 1,
+            solver_iterations,
+            joint_stops: false,
+            ..Default::default()
+        };
         let mut rapier = plant(&model, settings);
         rapier.set_state(&q, &v, 0.0).unwrap();
         for _ in 0..ticks {

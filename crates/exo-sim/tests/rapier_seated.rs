@@ -65,3 +65,34 @@ fn the_contact_preload_leaves_the_state_where_it_was_set() {
     assert!(plant.preload(&Inputs::new(&[f64::NAN; 12], &[0.0; 3]), 1).is_err());
     assert_eq!(plant.q(), &q0[..]);
 }
+
+/// A seated person whose right thigh is swung up (the sagittal hip at 2 rad/s of flexion, held
+/// back to the pose by the PD) lifts the right foot off the ground while the seat carries them:
+/// the loop's slip record counts the lift-off, as seated (the campaign's `fell` does not count
+/// it: `exo_sim::outcome`).
+#[test]
+fn a_foot_raised_while_seated_is_a_seated_lift_off() {
+    use exo_sim::plants::rapier::RapierLoop;
+    use exo_sim::plants::LoopPlant;
+    let model = model();
+    let (q0, chair_height) = seated_knot();
+    let (u_ff, _) = holding_torques(&model, &q0, ContactSet::Sitting);
+    let mut plant = plant(&model, RapierSettings { chair_height, ..RapierSettings::default() });
+    let mut v0 = [0.0; 18];
+    v0[14] = -2.0; // the right sagittal hip (q index 14); flexion < 0
+    plant.set_state(&q0, &v0, 0.0).unwrap();
+    let mut looped = RapierLoop::new(plant, &model).unwrap();
+    let pd = Pd::new(&q0, u_ff, 1000.0, 20.0);
+    let mut seated_throughout = true;
+    for _ in 0..300 {
+        let out = looped.output().unwrap();
+        let u = pd.torques(&out.q, &out.v);
+        let end = looped.tick(&Inputs::new(&u, &[0.0; 3])).unwrap();
+        seated_throughout &= end.contacts == ContactSet::Sitting;
+    }
+    let slip = looped.slip().expect("rapier's slip record");
+    println!("{slip:?}");
+    assert!(seated_throughout, "the seat carried them all along");
+    assert!(slip.foot_lift_offs[0] >= 1, "the right foot lifted: {slip:?}");
+    assert_eq!(slip.seated_lift_offs, slip.foot_lift_offs, "every lift-off while seated");
+}

@@ -20,6 +20,9 @@ pub struct Slip {
     pub distance_m: [f64; 3],
     /// How often each foot lost the ground after touching it (a lift-off): right, left.
     pub foot_lift_offs: [usize; 2],
+    /// Of those, lift-offs while the seat touched (the person's weight on it, at the tick's
+    /// start or end): right, left.
+    pub seated_lift_offs: [usize; 2],
     /// Ticks at whose end a sole was tilted past the roll threshold: right, left.
     pub foot_rolls: [usize; 2],
     /// The deepest contact penetration seen at a tick's end, m.

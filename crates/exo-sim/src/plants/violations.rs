@@ -19,6 +19,8 @@ pub struct Violations {
     pub min_foot_fz_n: f64,
     /// Samples with a foot's Fz < 0.
     pub foot_lift_off_samples: u64,
+    /// Of those, samples while sitting (the seat carrying the person).
+    pub foot_lift_off_seated_samples: u64,
     /// The largest friction-cone excess of a foot, `[x, y]`, N.
     pub friction_feet_n: [f64; 2],
     /// Samples with a foot outside its friction cone.
@@ -39,6 +41,7 @@ impl Default for Violations {
             samples: 0,
             min_foot_fz_n: f64::INFINITY,
             foot_lift_off_samples: 0,
+            foot_lift_off_seated_samples: 0,
             friction_feet_n: [0.0; 2],
             friction_feet_samples: 0,
             friction_chair_n: [0.0; 2],
@@ -79,6 +82,7 @@ impl Violations {
                 }
             }
             self.foot_lift_off_samples += u64::from(lift);
+            self.foot_lift_off_seated_samples += u64::from(lift && w.contacts.chair());
             self.friction_feet_samples += u64::from(slip);
             self.torsion_feet_samples += u64::from(twist);
         }
@@ -93,6 +97,7 @@ impl Violations {
         self.samples += other.samples;
         self.min_foot_fz_n = self.min_foot_fz_n.min(other.min_foot_fz_n);
         self.foot_lift_off_samples += other.foot_lift_off_samples;
+        self.foot_lift_off_seated_samples += other.foot_lift_off_seated_samples;
         self.friction_chair_samples += other.friction_chair_samples;
         self.friction_feet_samples += other.friction_feet_samples;
         self.torsion_feet_samples += other.torsion_feet_samples;
@@ -114,4 +119,28 @@ fn record_excess(worst: &mut [f64; 2], excess: [f64; 2]) -> bool {
         }
     }
     any
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plants::wrenches::{ContactSet, GAMMA_LEN};
+
+    #[test]
+    fn a_foot_pulling_is_counted_and_marked_seated_only_while_sitting() {
+        let friction = Friction { mu_feet: 0.9, mu_chair: 0.5, gamma_feet_m: 0.02 };
+        let mut gamma = [0.0; GAMMA_LEN];
+        (gamma[2], gamma[8], gamma[14]) = (300.0, -5.0, 400.0);
+        let mut v = Violations::default();
+        v.check(&Wrenches { gamma, contacts: ContactSet::Sitting }, &friction);
+        v.check(&Wrenches { gamma, contacts: ContactSet::Standing }, &friction);
+        gamma[8] = 5.0;
+        v.check(&Wrenches { gamma, contacts: ContactSet::Sitting }, &friction);
+        assert_eq!((v.samples, v.foot_lift_off_samples, v.foot_lift_off_seated_samples), (3, 2, 1));
+        assert_eq!(v.min_foot_fz_n, -5.0);
+        let mut merged = Violations::default();
+        merged.merge(&v);
+        merged.merge(&v);
+        assert_eq!((merged.foot_lift_off_samples, merged.foot_lift_off_seated_samples), (4, 2));
+    }
 }

@@ -76,6 +76,7 @@ impl LoopPlant for RapierLoop {
         for k in 0..2 {
             let lost = [r.events.lost.right_foot, r.events.lost.left_foot][k];
             s.foot_lift_offs[k] += usize::from(lost);
+            s.seated_lift_offs[k] += usize::from(lost && (seated || r.touching.seat));
             s.foot_rolls[k] += usize::from(r.events.rolled[k]);
         }
         s.max_penetration_m = s.max_penetration_m.max(r.penetration);
