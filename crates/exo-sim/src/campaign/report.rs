@@ -48,9 +48,10 @@ pub fn render(rows: &[Row], summary: &CampaignSummary, plots: &Plots) -> String 
     );
     md.push_str(
         "Outcomes: `success` (the success rule holds), `stood` (stood up, the rule failed), \
-         `aborted_seated` (the controller aborted before lift-off and sat the person back down), \
-         `aborted_standing` (it aborted after lift-off and held a standing set point), `fell` (the \
-         CoM below 0.6 of standing, a foot pulling or lifting off, or the dynamics diverged), \
+         `aborted_seated` (the controller aborted and sat the person back down: before lift-off, \
+         or by a descent after it), `aborted_standing` (it aborted after lift-off and held a \
+         standing set point), `fell` (the CoM below 0.6 of standing, a foot pulling or lifting off \
+         while the seat does not carry the person, or the dynamics diverged), \
          `unfinished` (none of these when the run ended), `error` (the run could not be set \
          up).\n\n",
     );
