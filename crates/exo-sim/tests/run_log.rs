@@ -253,16 +253,13 @@ fn metadata_names_the_urdf_relative_to_the_root() {
     assert_eq!(metadata(&std::fs::read(&path).expect("read"))["urdf"], "exo_nominal.urdf");
 }
 
-/// Every `/scene` message is a `foxglove.SceneUpdate` by Foxglove's published schema (vendored,
-/// tests/data/foxglove/), each entity in a frame that `/tf` has; the chair sits at the run's
-/// height; `/robot_description` carries the plant's URDF.
+/// Each `/scene` entity is in a frame that `/tf` has; the chair sits at the run's height;
+/// `/robot_description` carries the plant's URDF. (That every `/scene` message is a
+/// `foxglove.SceneUpdate` by Foxglove's published schema, vendored in tests/data/foxglove/, is
+/// checked by tests/python/test_run_log.py, with Python's jsonschema.)
 #[test]
-fn the_scene_validates_against_foxglove_and_uses_tf_frames() {
+fn the_scene_uses_tf_frames() {
     let (run, bytes) = fixture();
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/foxglove/SceneUpdate.json");
-    let schema: Value = serde_json::from_str(&std::fs::read_to_string(&dir).expect("schema")).expect("schema json");
-    assert_eq!(schema["title"], "foxglove.SceneUpdate");
-    let validator = jsonschema::validator_for(&schema).expect("a valid schema");
     let msgs = messages(bytes);
     let mut frames: std::collections::BTreeSet<String> = Default::default();
     for m in msgs.iter().filter(|m| m.0 == "/tf") {
@@ -274,21 +271,11 @@ fn the_scene_validates_against_foxglove_and_uses_tf_frames() {
     let scenes: Vec<&Value> = msgs.iter().filter(|m| m.0 == "/scene").map(|m| &m.3).collect();
     assert!(!scenes.is_empty());
     for (k, scene) in scenes.iter().enumerate() {
-        let errors: Vec<String> =
-            validator.iter_errors(scene).map(|e| format!("{e} at {}", e.instance_path())).collect();
-        assert!(errors.is_empty(), "scene {k}: {errors:?}");
         for e in scene["entities"].as_array().expect("entities") {
             let frame = e["frame_id"].as_str().expect("frame_id");
             assert!(frames.contains(frame), "scene {k}, entity {}: frame {frame} not in /tf", e["id"]);
         }
     }
-    // The validator does refuse: an entity without its frame, an arrow without its colour.
-    let mut bad = scenes[0].clone();
-    bad["entities"][0].as_object_mut().expect("entity").remove("frame_id");
-    assert!(!validator.is_valid(&bad));
-    let mut bad = scenes[0].clone();
-    bad["entities"][3]["arrows"][0].as_object_mut().expect("arrow").remove("color");
-    assert!(!validator.is_valid(&bad));
     // Seated at t = 0: a chair whose top is the run's chair, three force arrows (feet, seat).
     let first = scenes[0]["entities"].as_array().expect("entities");
     let entity = |id: &str| first.iter().find(|e| e["id"] == id).expect(id);
